@@ -2,10 +2,14 @@
 
 Measures, for the ``paper`` case (one car, 10 s, RK4 at the default dt):
 
-* the wall time of a passage (median of repeated runs after a warm-up), its steps and DOFs;
+* the wall time of a passage (median of repeated runs after a warm-up), its steps and DOFs,
+  and its spread over a 30 s window (this machine's speed varies by up to 2x);
 * SciPy's ``solve_ivp(System.rhs, method="RK45")`` at matched accuracy: the loosest
   ``rtol`` whose car-body and girder peaks are as close to a fine reference as the
-  built-in RK4's are, and the speed-up of the built-in integrator over it;
+  built-in RK4's are, and the speed-up of the built-in integrator over it; the same
+  at the loosest ``rtol`` whose peaks are within 0.1 %;
+* the cost of one RK4 step split into its parts (sparse products, contacts,
+  contact geometry, output channels);
 * the passage with 8 cars, the cost against the number of cars (1-16) and of modes
   (4-64) with fitted power-law exponents;
 * the first call in a fresh interpreter (compiled kernels loaded from numba's cache);
@@ -26,12 +30,16 @@ import time
 import warnings
 
 import numpy as np
+from numba import njit
 from scipy.integrate import solve_ivp
 
 import ttbis_core as tt
+from ttbis_core import kernel
 
 PEAK_CHANNELS = ("car0.bounce", "bridge.right.mid")
-RTOLS = (1e-2, 1e-3, 1e-4, 1e-5, 1e-6, 1e-7, 1e-8, 1e-9, 1e-10)
+# the accuracy to which the issue asks the default dt to be converged (0.1 % in the peaks)
+ENGINEERING_ACCURACY = 1e-3
+RTOLS = (1e-2, 3e-3, 1e-3, 3e-4, 1e-4, 3e-5, 1e-5, 3e-6, 1e-6, 3e-7, 1e-7, 1e-8, 1e-9, 1e-10)
 
 FIRST_CALL = """
 import time
@@ -103,16 +111,34 @@ def row(label, value, unit=""):
 
 
 # --------------------------------------------------------------------------- the passage
-def bench_passage(sc, repeats):
-    """Wall time, steps and DOFs of one passage."""
+def bench_passage(sc, repeats, window):
+    """Wall time, steps and DOFs of one passage.
+
+    Besides the median of ``repeats`` runs, the passage is repeated for
+    ``window`` seconds: the spread (best, median, 90th percentile, share above
+    0.1 s) shows how much the machine's own speed varies while it runs.
+    """
     res = tt.simulate(sc, history=False)
     wall = timed(lambda: tt.simulate(sc, history=False), repeats)
     with_history = timed(lambda: tt.simulate(sc), max(1, repeats // 2))
+    times = []
+    start = time.perf_counter()
+    while time.perf_counter() - start < window:
+        t0 = time.perf_counter()
+        tt.simulate(sc, history=False)
+        times.append(time.perf_counter() - t0)
     return {
         "wall": wall,
         "wall_history": with_history,
         "steps": res.steps,
         "dofs": res.info["dofs"],
+        "window": {
+            "runs": len(times),
+            "best": min(times),
+            "median": statistics.median(times),
+            "p90": float(np.percentile(times, 90)),
+            "above": float(np.mean(np.array(times) > 0.1)),
+        },
     }
 
 
@@ -134,11 +160,46 @@ def _peak_errors(peaks, reference):
     return {k: abs(peaks[k] / reference[k] - 1) for k in PEAK_CHANNELS}
 
 
+def _rk45(system, rtol, grid):
+    """One ``solve_ivp(RK45)`` passage on ``System.rhs``: (solution, wall time)."""
+    start = time.perf_counter()
+    sol = solve_ivp(
+        system.rhs,
+        (0.0, system.t_end),
+        system.x0,
+        method="RK45",
+        rtol=rtol,
+        atol=rtol * 1e-3,
+        t_eval=grid,
+    )
+    return sol, time.perf_counter() - start
+
+
+def _paired_speedup(sc, system, run, grid, pairs):
+    """Median ratio RK45 / RK4 over ``pairs`` back-to-back timings of both.
+
+    This machine's cores change speed by up to 2x from one second to the next,
+    so each RK45 run is compared with an RK4 run made right before it.
+    """
+    ratios, walls, rk4 = [], [run["wall"]], []
+    for _ in range(pairs):
+        start = time.perf_counter()
+        tt.simulate(sc, history=False)
+        rk4.append(time.perf_counter() - start)
+        walls.append(_rk45(system, run["rtol"], grid)[1])
+        ratios.append(walls[-1] / rk4[-1])
+    return run | {"wall": statistics.median(walls), "rk4_wall": statistics.median(rk4)}, (
+        statistics.median(ratios)
+    )
+
+
 def bench_solve_ivp(sc, repeats):
     """RK45 through the public rhs at the loosest rtol as accurate as the built-in RK4.
 
-    All peaks are taken on the same grid, the built-in RK4's steps, so that the
-    comparison measures integration error and not sampling.
+    Also records the loosest rtol whose peaks are within 0.1 % of the reference,
+    the accuracy to which the default dt is converged. All peaks are taken on
+    the same grid, the built-in RK4's steps, so that the comparison measures
+    integration error and not sampling. Speed-ups are medians of paired runs.
     """
     system = tt.assemble(sc)
     rk4_wall = timed(lambda: tt.simulate(sc, history=False), repeats)
@@ -148,19 +209,9 @@ def bench_solve_ivp(sc, repeats):
     reference = {k: float(frame[k].abs().max()) for k in PEAK_CHANNELS}
     ours = tt.simulate(tt.with_overrides(sc, {"output_every": 1})).frame
     target = _peak_errors({k: float(ours[k].abs().max()) for k in PEAK_CHANNELS}, reference)
-    found = None
+    found = loose = None
     for rtol in RTOLS:
-        start = time.perf_counter()
-        sol = solve_ivp(
-            system.rhs,
-            (0.0, system.t_end),
-            system.x0,
-            method="RK45",
-            rtol=rtol,
-            atol=rtol * 1e-3,
-            t_eval=grid,
-        )
-        wall = time.perf_counter() - start
+        sol, wall = _rk45(system, rtol, grid)
         if not sol.success:
             print(f"    RK45 rtol {rtol:.0e}: failed ({sol.message})")
             continue
@@ -169,11 +220,108 @@ def bench_solve_ivp(sc, repeats):
             f"    RK45 rtol {rtol:.0e}: {wall:7.2f} s, {sol.nfev:8d} rhs calls, peak errors "
             + ", ".join(f"{k} {v:.1e}" for k, v in errors.items())
         )
+        run = {"rtol": rtol, "wall": wall, "nfev": sol.nfev, "errors": errors}
+        if loose is None and all(errors[k] <= ENGINEERING_ACCURACY for k in PEAK_CHANNELS):
+            loose = run
         if all(errors[k] <= target[k] for k in PEAK_CHANNELS):
-            found = {"rtol": rtol, "wall": wall, "nfev": sol.nfev, "errors": errors}
+            found = run
             break
-    speedup = found and found["wall"] / rk4_wall
-    return {"target": target, "found": found, "speedup": speedup, "rk4_wall": rk4_wall}
+    pairs = max(2, repeats // 2)
+    speedup = loose_speedup = None
+    if found:
+        found, speedup = _paired_speedup(sc, system, found, grid, pairs)
+    if loose:
+        loose, loose_speedup = _paired_speedup(sc, system, loose, grid, pairs)
+    return {
+        "target": target,
+        "found": found,
+        "speedup": speedup,
+        "rk4_wall": rk4_wall,
+        "loose": loose,
+        "loose_speedup": loose_speedup,
+        "pairs": pairs,
+    }
+
+
+# --------------------------------------------------------------------------- parts of a step
+@njit
+def _loop_residual(calls, acc, sysarr, X):
+    minv, f0, data, ind, ptr, speed = sysarr
+    for _ in range(calls):
+        kernel._residual(acc, f0, data, ind, ptr, X)
+        X[0] += 1e-30 * acc[0]  # a dependence between calls, as in the integrator
+
+
+@njit
+def _loop_forces(calls, out, force, sysarr, contacts, geo, X):
+    for _ in range(calls):
+        kernel.forces(X, out, force, sysarr, contacts, geo)
+        X[0] += 1e-30 * out[-1]
+
+
+@njit
+def _loop_geometry(calls, dt, speed, contacts, prof, geo):
+    s = 0.0
+    for k in range(calls):
+        kernel.geometry(k * dt, speed, contacts, prof, geo)
+        s += geo[3][0, 0]
+    return s
+
+
+@njit
+def _loop_record(calls, X, dX, force, probes, nchan):
+    buf = kernel._buffers(calls, calls + 1, nchan)
+    for k in range(calls):
+        kernel._record(k, k * 1e-3, X, dX, force, probes, buf, calls + 1)
+        X[0] += 1e-30 * buf[5][0]
+    return buf
+
+
+def step_parts(sc, repeats):
+    """Microseconds per RK4 step spent in each part of the compiled loop.
+
+    A step makes 4 evaluations (each a sparse product ``[K C] X`` and the
+    contact forces), 2 contact-geometry updates and 1 output record. Each part
+    is timed alone in a compiled loop, all interleaved, best of ``2 * repeats``.
+    In the integrator they overlap, so the parts need not add up to the whole
+    step; the difference is roughly the stage vector updates and the loop.
+    """
+    system = tt.assemble(sc)
+    steps = 20000
+    X = system.x0 + 1e-6
+    out = np.empty_like(X)
+    nc = len(system.contacts)
+    sysarr, contacts, prof, probes = system._sys, system._contacts, system._prof, system._probes
+    nchan = len(system.channels)
+    geo = kernel.geometry_buffers(contacts)
+    speed = float(sc.speed)
+    kernel.geometry(1.0, speed, contacts, prof, geo)
+    runs = {
+        "whole": lambda: kernel.rk4(
+            system.x0, sc.dt, steps, steps + 1, sysarr, contacts, prof, probes, nchan
+        ),
+        "products": lambda: _loop_residual(4 * steps, out[system.n :], sysarr, X.copy()),
+        "evaluations": lambda: _loop_forces(
+            4 * steps, out, np.empty(nc), sysarr, contacts, geo, X.copy()
+        ),
+        "geometry": lambda: _loop_geometry(2 * steps, sc.dt / 2, speed, contacts, prof, geo),
+        "record": lambda: _loop_record(steps, X.copy(), out, np.ones(nc), probes, nchan),
+    }
+    best = dict.fromkeys(runs, np.inf)
+    for func in runs.values():
+        func()
+    for _ in range(2 * repeats):  # interleaved, so every part meets the same machine states
+        for key, func in runs.items():
+            start = time.perf_counter()
+            func()
+            best[key] = min(best[key], (time.perf_counter() - start) / steps * 1e6)
+    parts = {
+        "4 sparse products [K C] X": best["products"],
+        "4 x contact forces": best["evaluations"] - best["products"],
+        "2 x contact geometry (mode shapes, irregularity)": best["geometry"],
+        "1 x output channels (peaks, minima, history)": best["record"],
+    }
+    return best["whole"], parts
 
 
 # --------------------------------------------------------------------------- scans
@@ -256,12 +404,21 @@ def main(argv=None):
     print("ttbis passage benchmark" + (" (quick)" if args.quick else ""))
     mem = peak_memory()  # first, while this process is small (ru_maxrss survives exec)
     print(f"\nPaper case: 1 car, {paper.duration:g} s, RK4, dt = {paper.dt:g} s")
-    one = bench_passage(paper, repeats)
+    window = 5.0 if args.quick else 30.0
+    one = bench_passage(paper, repeats, window)
     row(f"wall time, peaks only (median of {repeats})", f"{one['wall']:.3f}", "s")
     row("wall time, with history", f"{one['wall_history']:.3f}", "s")
     row("steps", f"{one['steps']}")
     row("DOFs", f"{one['dofs']}")
     row("cost per step", f"{one['wall'] / one['steps'] * 1e6:.2f}", "us")
+    win = one["window"]
+    row(f"repeated for {window:g} s: runs", f"{win['runs']}")
+    row(
+        "  best / median / 90th percentile",
+        f"{win['best']:.3f} / {win['median']:.3f} / {win['p90']:.3f}",
+        "s",
+    )
+    row("  share of runs above 0.1 s", f"{win['above']:.0%}")
 
     ivp_case = tt.with_overrides(paper, {"duration": 2.0}) if args.quick else paper
     print(
@@ -274,11 +431,34 @@ def main(argv=None):
     if ivp["found"]:
         row("RK45 rtol needed", f"{ivp['found']['rtol']:.0e}")
         row("RK45 wall time", f"{ivp['found']['wall']:.2f}", "s")
-        row("built-in RK4 wall time, same passage", f"{ivp['rk4_wall']:.3f}", "s")
+        row("built-in RK4 wall time, same passage", f"{ivp['found']['rk4_wall']:.3f}", "s")
         row("RK45 rhs calls", f"{ivp['found']['nfev']}")
-        row("speed-up of the built-in RK4", f"{ivp['speedup']:.0f}", "x")
+        row(
+            f"speed-up of the built-in RK4 (median of {ivp['pairs']} pairs)",
+            f"{ivp['speedup']:.0f}",
+            "x",
+        )
     else:
         row("RK45 did not reach the RK4's accuracy down to rtol", f"{RTOLS[-1]:.0e}")
+    if ivp["loose"]:
+        row("loosest RK45 rtol with peaks within 0.1 %", f"{ivp['loose']['rtol']:.0e}")
+        row("  its wall time", f"{ivp['loose']['wall']:.2f}", "s")
+        row("  built-in RK4 wall time", f"{ivp['loose']['rk4_wall']:.3f}", "s")
+        row("  its rhs calls", f"{ivp['loose']['nfev']}")
+        row("  speed-up of the built-in RK4 over it", f"{ivp['loose_speedup']:.0f}", "x")
+
+    whole, parts = step_parts(paper, repeats)
+    print(
+        f"\nOne RK4 step of the paper case by part (best of {2 * repeats}, each part timed alone)"
+    )
+    row("whole step (kernel.rk4, peaks only)", f"{whole:.2f}", "us")
+    for label, value in parts.items():
+        row(f"  {label}", f"{value:.2f}", f"us ({value / whole:.0%})")
+    row(
+        "  sum of the parts (the rest: stage updates, loop; parts overlap)",
+        f"{sum(parts.values()):.2f}",
+        "us",
+    )
 
     eight = tt.with_overrides(paper, {"cars": 8})
     wall8 = timed(lambda: tt.simulate(eight, history=False), repeats)

@@ -9,7 +9,10 @@ The equations are ``M q'' + C q' + K q = f0 - sum_c F_c a_c``, with constant
 per wheel. Here ``a_c`` is ``e_c`` on the vehicle DOFs and minus the mode
 shapes on the beam under the wheel, so a compressive ``F_c`` pushes the wheel
 up and the beam down. Everything that does not move is precomputed; per call
-the work is one sparse product and a few operations per contact and mode.
+the work is one sparse product and a few operations per contact and mode. Where
+the contacts are (mode shapes, irregularity) depends on time only, so it is
+evaluated separately (:func:`geometry`) and shared by the RK4 stages at the same
+time.
 """
 
 from __future__ import annotations
@@ -72,47 +75,84 @@ def _profile(p_x0, p_dx, p_r, p_dr, side, x):
 
 
 @njit(cache=True)
-def derivative(t, X, out, force, sysarr, contacts, prof, work):
-    """Write dX/dt into ``out`` and the contact forces into ``force``."""
-    minv, f0, kcd, kci, kcp, speed = sysarr
-    c_x0, c_k, c_c, c_p0, c_beam, c_nm, c_len, c_side, e_ptr, e_dof, e_coef = contacts
+def geometry(t, speed, contacts, prof, geo):
+    """Where every contact is at time ``t``: on a beam or not, mode shapes, irregularity.
+
+    ``geo = (on, phi, dphi, rough)``: ``on[c]`` is true while contact ``c`` is on
+    its beam, ``phi[c, i]`` and ``dphi[c, i]`` are ``sin(i pi x / L)`` and its
+    x-derivative there, ``rough[c] = (r, v dr/dx)`` the irregularity under it and
+    its rate. None of it depends on the state, so RK4 evaluates it twice per
+    step (at ``t + dt / 2`` and ``t + dt``) instead of once per stage. A contact
+    with a twin (the other wheel of its wheelset: same ``x``, identical beam)
+    copies the twin's mode shapes.
+    """
+    c_x0, c_k, c_c, c_p0, c_beam, c_nm, c_len, c_side, c_twin, e_ptr, e_dof, e_coef = contacts
     p_on, p_x0, p_dx, p_r, p_dr = prof
-    phi, dphi = work
+    on, phi, dphi, rough = geo
+    for c in range(c_x0.size):
+        x = c_x0[c] + speed * t
+        on[c] = c_beam[c] >= 0 and x > 0.0 and x < c_len[c]
+        twin = c_twin[c]
+        if on[c] and twin >= 0:
+            for i in range(c_nm[c]):
+                phi[c, i] = phi[twin, i]
+                dphi[c, i] = dphi[twin, i]
+        elif on[c]:
+            _modes(x, c_len[c], c_nm[c], phi[c], dphi[c])
+        r, dr = 0.0, 0.0
+        if p_on and c_side[c] >= 0:
+            r, dr = _profile(p_x0, p_dx, p_r, p_dr, c_side[c], x)
+        rough[c, 0] = r
+        rough[c, 1] = speed * dr
+
+
+@njit(cache=True)
+def geometry_buffers(contacts):
+    """Arrays for :func:`geometry`: ``(on, phi, dphi, rough)``."""
+    nc = contacts[0].size
+    nm = max(1, contacts[5].max()) if nc > 0 else 1
+    return (np.zeros(nc, np.bool_), np.zeros((nc, nm)), np.zeros((nc, nm)), np.zeros((nc, 2)))
+
+
+@njit(cache=True)
+def forces(X, out, force, sysarr, contacts, geo):
+    """Write dX/dt into ``out`` and the contact forces into ``force`` (placed by ``geo``)."""
+    minv, f0, kcd, kci, kcp, speed = sysarr
+    c_x0, c_k, c_c, c_p0, c_beam, c_nm, c_len, c_side, c_twin, e_ptr, e_dof, e_coef = contacts
+    on, phi, dphi, rough = geo
     n = minv.size
     q = X[:n]
     v = X[n:]
     acc = out[n:]
     _residual(acc, f0, kcd, kci, kcp, X)
     for c in range(c_x0.size):
-        x = c_x0[c] + speed * t
-        d = 0.0
-        dd = 0.0
+        d = -rough[c, 0]
+        dd = -rough[c, 1]
         for p in range(e_ptr[c], e_ptr[c + 1]):
             d += e_coef[p] * q[e_dof[p]]
             dd += e_coef[p] * v[e_dof[p]]
         b = c_beam[c]
-        L = c_len[c]
-        nm = c_nm[c]
-        on_beam = b >= 0 and x > 0.0 and x < L
-        if on_beam:
-            _modes(x, L, nm, phi, dphi)
-            for i in range(nm):
-                d -= phi[i] * q[b + i]
-                dd -= phi[i] * v[b + i] + speed * dphi[i] * q[b + i]
-        if p_on and c_side[c] >= 0:
-            r, dr = _profile(p_x0, p_dx, p_r, p_dr, c_side[c], x)
-            d -= r
-            dd -= speed * dr
+        if on[c]:
+            for i in range(c_nm[c]):
+                d -= phi[c, i] * q[b + i]
+                dd -= phi[c, i] * v[b + i] + speed * dphi[c, i] * q[b + i]
         fc = c_p0[c] + c_k[c] * d + c_c[c] * dd
         force[c] = fc
         for p in range(e_ptr[c], e_ptr[c + 1]):
             acc[e_dof[p]] -= e_coef[p] * fc
-        if on_beam:
-            for i in range(nm):
-                acc[b + i] += phi[i] * fc
+        if on[c]:
+            for i in range(c_nm[c]):
+                acc[b + i] += phi[c, i] * fc
     for i in range(n):
         acc[i] *= minv[i]
         out[i] = v[i]
+
+
+@njit(cache=True)
+def derivative(t, X, out, force, sysarr, contacts, prof, geo):
+    """Write dX/dt at time ``t`` into ``out`` and the contact forces into ``force``."""
+    geometry(t, sysarr[5], contacts, prof, geo)
+    forces(X, out, force, sysarr, contacts, geo)
 
 
 @njit(cache=True)
@@ -124,41 +164,44 @@ def _buffers(nsteps, every, nchan):
 
 @njit(cache=True)
 def _work(contacts):
-    """Scratch arrays for the mode shapes and the contact forces."""
+    """Contact geometry buffers and the contact forces (recorded, scratch)."""
     nc = contacts[0].size
-    nm = max(1, contacts[5].max()) if nc > 0 else 1
-    return (np.empty(nm), np.empty(nm)), np.empty(nc), np.empty(nc)
+    return geometry_buffers(contacts), np.empty(nc), np.empty(nc)
 
 
 @njit(cache=True)
 def _record(step, t, X, dX, force, probes, buffers, every):
-    """Evaluate the output channels at one step, track their extremes, store every n-th."""
-    Y, peak, tpeak, low, tlow, last = buffers
+    """Evaluate the output channels at one step, track their extremes, store every n-th.
+
+    The extremes are updated without branches (the comparisons select), which
+    keeps this cheap enough to run at every step.
+    """
+    Y, peak, tpeak, low, tlow, y = buffers
     pr_ptr, pr_idx, pr_coef = probes
     N = X.size
     nprobe = pr_ptr.size - 1
-    row = step // every
-    store = step % every == 0
+    for j in range(nprobe):
+        s = 0.0
+        for p in range(pr_ptr[j], pr_ptr[j + 1]):
+            k = pr_idx[p]
+            s += pr_coef[p] * (X[k] if k < N else dX[k - N])
+        y[j] = s
+    for j in range(force.size):
+        y[nprobe + j] = force[j]
     finite = True
-    for j in range(nprobe + force.size):
-        if j < nprobe:
-            y = 0.0
-            for p in range(pr_ptr[j], pr_ptr[j + 1]):
-                k = pr_idx[p]
-                y += pr_coef[p] * (X[k] if k < N else dX[k - N])
-        else:
-            y = force[j - nprobe]
-        last[j] = y
-        if not math.isfinite(y):
-            finite = False
-        if y < low[j]:
-            low[j] = y
-            tlow[j] = t
-        if abs(y) > peak[j]:
-            peak[j] = abs(y)
-            tpeak[j] = t
-        if store:
-            Y[row, j] = y
+    for j in range(y.size):
+        finite &= math.isfinite(y[j])
+        a = abs(y[j])
+        up = a > peak[j]
+        peak[j] = a if up else peak[j]
+        tpeak[j] = t if up else tpeak[j]
+        down = y[j] < low[j]
+        low[j] = y[j] if down else low[j]
+        tlow[j] = t if down else tlow[j]
+    if step % every == 0:
+        row = step // every
+        for j in range(y.size):
+            Y[row, j] = y[j]
     return finite
 
 
@@ -166,6 +209,8 @@ def _record(step, t, X, dX, force, probes, buffers, every):
 def rk4(X0, dt, nsteps, every, sysarr, contacts, prof, probes, nchan):
     """Classical fourth-order Runge-Kutta.
 
+    The contact geometry is evaluated at ``t + dt / 2`` (shared by stages 2 and
+    3) and at ``t + dt`` (stage 4, kept as the next step's stage 1).
     Returns ``((Y, peak, tpeak, low, tlow, last), status, step)``.
     """
     N = X0.size
@@ -175,61 +220,69 @@ def rk4(X0, dt, nsteps, every, sysarr, contacts, prof, probes, nchan):
     k3 = np.empty(N)
     k4 = np.empty(N)
     tmp = np.empty(N)
-    work, force, scratch = _work(contacts)
+    now, force, scratch = _work(contacts)
+    half = geometry_buffers(contacts)
+    end = geometry_buffers(contacts)
+    speed = sysarr[5]
     buf = _buffers(nsteps, every, nchan)
+    geometry(0.0, speed, contacts, prof, now)
+    h = 0.5 * dt
     for step in range(nsteps + 1):
         t = step * dt
-        derivative(t, X, k1, force, sysarr, contacts, prof, work)
+        forces(X, k1, force, sysarr, contacts, now)
         if not _record(step, t, X, k1, force, probes, buf, every):
             return buf, STATUS_NONFINITE, step
         if step == nsteps:
             break
-        h = 0.5 * dt
+        geometry(t + h, speed, contacts, prof, half)
+        geometry((step + 1) * dt, speed, contacts, prof, end)
         for i in range(N):
             tmp[i] = X[i] + h * k1[i]
-        derivative(t + h, tmp, k2, scratch, sysarr, contacts, prof, work)
+        forces(tmp, k2, scratch, sysarr, contacts, half)
         for i in range(N):
             tmp[i] = X[i] + h * k2[i]
-        derivative(t + h, tmp, k3, scratch, sysarr, contacts, prof, work)
+        forces(tmp, k3, scratch, sysarr, contacts, half)
         for i in range(N):
             tmp[i] = X[i] + dt * k3[i]
-        derivative(t + dt, tmp, k4, scratch, sysarr, contacts, prof, work)
+        forces(tmp, k4, scratch, sysarr, contacts, end)
         for i in range(N):
             X[i] += dt / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i])
+        now, end = end, now
     return buf, STATUS_OK, nsteps
 
 
 @njit(cache=True)
-def linearization(t, n, sysarr_dense, contacts, prof, work):
+def linearization(t, n, sysarr_dense, contacts, prof, geo):
     """Dense K(t), C(t) and load f(t) at time t: ``M q'' + C q' + K q = f``."""
     K0, C0, f0, speed = sysarr_dense
-    c_x0, c_k, c_c, c_p0, c_beam, c_nm, c_len, c_side, e_ptr, e_dof, e_coef = contacts
-    p_on, p_x0, p_dx, p_r, p_dr = prof
-    phi, dphi = work
+    c_x0, c_k, c_c, c_p0, c_beam, c_nm, c_len, c_side, c_twin, e_ptr, e_dof, e_coef = contacts
+    geometry(t, speed, contacts, prof, geo)
+    on, phi, dphi, rough = geo
     K = K0.copy()
     C = C0.copy()
     f = f0.copy()
     a = np.zeros(n)
     b = np.zeros(n)
     for c in range(c_x0.size):
-        x = c_x0[c] + speed * t
-        a[:] = 0.0
-        b[:] = 0.0
+        for i in range(n):
+            a[i] = 0.0
+            b[i] = 0.0
         for p in range(e_ptr[c], e_ptr[c + 1]):
             a[e_dof[p]] += e_coef[p]
         beam = c_beam[c]
-        if beam >= 0 and x > 0.0 and x < c_len[c]:
-            _modes(x, c_len[c], c_nm[c], phi, dphi)
+        if on[c]:
             for i in range(c_nm[c]):
-                a[beam + i] -= phi[i]
-                b[beam + i] -= speed * dphi[i]
-        r, dr = 0.0, 0.0
-        if p_on and c_side[c] >= 0:
-            r, dr = _profile(p_x0, p_dx, p_r, p_dr, c_side[c], x)
+                a[beam + i] -= phi[c, i]
+                b[beam + i] -= speed * dphi[c, i]
         k, cc = c_k[c], c_c[c]
-        K += k * np.outer(a, a) + cc * np.outer(a, b)
-        C += cc * np.outer(a, a)
-        f += (-c_p0[c] + k * r + cc * speed * dr) * a
+        load = -c_p0[c] + k * rough[c, 0] + cc * rough[c, 1]
+        for i in range(n):
+            if a[i] == 0.0:
+                continue
+            f[i] += load * a[i]
+            for j in range(n):  # k a a^T + c a b^T into K, c a a^T into C
+                K[i, j] += k * (a[i] * a[j]) + cc * (a[i] * b[j])
+                C[i, j] += cc * (a[i] * a[j])
     return K, C, f
 
 
@@ -241,14 +294,14 @@ def newmark(X0, dt, nsteps, every, sysarr, sysarr_dense, mass, contacts, prof, p
     n = N // 2
     X = X0.copy()
     dX = np.empty(N)
-    work, force, _ = _work(contacts)
+    geo, force, _ = _work(contacts)
     buf = _buffers(nsteps, every, nchan)
     M = np.diag(mass)
-    derivative(0.0, X, dX, force, sysarr, contacts, prof, work)
+    derivative(0.0, X, dX, force, sysarr, contacts, prof, geo)
     acc = dX[n:].copy()
     for step in range(nsteps + 1):
         t = step * dt
-        derivative(t, X, dX, force, sysarr, contacts, prof, work)
+        derivative(t, X, dX, force, sysarr, contacts, prof, geo)
         if not _record(step, t, X, dX, force, probes, buf, every):
             return buf, STATUS_NONFINITE, step
         if step == nsteps:
@@ -257,7 +310,7 @@ def newmark(X0, dt, nsteps, every, sysarr, sysarr_dense, mass, contacts, prof, p
         v = X[n:]
         q_pred = q + dt * v + dt * dt * (0.5 - beta) * acc
         v_pred = v + dt * (1.0 - gamma) * acc
-        K, C, f = linearization(t + dt, n, sysarr_dense, contacts, prof, work)
+        K, C, f = linearization(t + dt, n, sysarr_dense, contacts, prof, geo)
         lhs = M + gamma * dt * C + beta * dt * dt * K
         acc = np.linalg.solve(lhs, f - C @ v_pred - K @ q_pred)
         X[:n] = q_pred + beta * dt * dt * acc

@@ -19,7 +19,7 @@ from functools import lru_cache
 
 import numpy as np
 from scipy import linalg, sparse
-from threadpoolctl import threadpool_limits
+from threadpoolctl import ThreadpoolController
 
 from . import irregularity as irr_mod
 from . import kernel
@@ -28,6 +28,17 @@ from .structure import add_structure
 from .vehicles import add_vehicle, train_length
 
 GRAVITY = 9.81  # m/s^2
+
+
+@lru_cache(maxsize=1)
+def _blas_pools():
+    """The process's BLAS thread pools, found once (the search takes ~0.3 ms)."""
+    return ThreadpoolController()
+
+
+def one_blas_thread():
+    """Context manager: BLAS on one thread, for small dense problems where threads contend."""
+    return _blas_pools().limit(limits=1)
 
 
 def hertz_stiffness(load, contact):
@@ -100,7 +111,7 @@ class System:
                 a = self._vector(c)
                 K += c.k * np.outer(a, a)
             Kvv = K[np.ix_(vehicle, vehicle)]
-            with threadpool_limits(1):
+            with one_blas_thread():
                 q[vehicle] = linalg.solve(Kvv, weight[vehicle], assume_a="sym")
             change = 0.0
             for c in self.contacts:
@@ -147,12 +158,22 @@ class System:
             np.array([b.modes for b in beams], dtype=np.int64),
             np.array([b.length for b in beams], dtype=float),
             np.array([c.side if has_profile else -1 for c in cs], dtype=np.int64),
+            self._twins(),
             e_ptr,
             e_dof.reshape(-1),
             e_coef.reshape(-1),
         )
         self._prof = self._profile_arrays(has_profile)
         self._probes, self.channels = self._probe_arrays()
+
+    def _twins(self):
+        """For each contact, an earlier one at the same place on an identical beam, else -1."""
+        first, twins = {}, []
+        for i, c in enumerate(self.contacts):
+            beam = c.extra["beam"]
+            j = first.setdefault((c.x0, beam.length, beam.modes), i) if beam.start >= 0 else i
+            twins.append(j if j != i else -1)
+        return np.array(twins, dtype=np.int64)
 
     def _profile_arrays(self, on):
         sc = self.scenario
@@ -192,28 +213,24 @@ class System:
         """State-space right-hand side ``dX/dt`` at time ``t`` (for any ODE solver)."""
         out = np.empty(2 * self.n)
         force = np.empty(len(self.contacts))
-        nm = max([c.extra["beam"].modes for c in self.contacts] + [1])
-        work = (np.empty(nm), np.empty(nm))
+        geo = kernel.geometry_buffers(self._contacts)
         X = np.ascontiguousarray(X, dtype=float)
-        kernel.derivative(float(t), X, out, force, self._sys, self._contacts, self._prof, work)
+        kernel.derivative(float(t), X, out, force, self._sys, self._contacts, self._prof, geo)
         return out
 
     def contact_forces(self, t, X):
         """Wheel-rail contact forces (N, compression positive) at state ``X``."""
         out = np.empty(2 * self.n)
         force = np.empty(len(self.contacts))
-        nm = max([c.extra["beam"].modes for c in self.contacts] + [1])
-        work = (np.empty(nm), np.empty(nm))
-        kernel.derivative(
-            float(t), np.asarray(X, float), out, force, self._sys, self._contacts, self._prof, work
-        )
+        geo = kernel.geometry_buffers(self._contacts)
+        X = np.ascontiguousarray(X, dtype=float)
+        kernel.derivative(float(t), X, out, force, self._sys, self._contacts, self._prof, geo)
         return force
 
     def matrices(self, t=0.0):
         """Dense ``K(t)``, ``C(t)`` and load ``f(t)`` with the contacts where they are at ``t``."""
-        nm = max([c.extra["beam"].modes for c in self.contacts] + [1])
-        work = (np.empty(nm), np.empty(nm))
-        return kernel.linearization(float(t), self.n, self._dense, self._contacts, self._prof, work)
+        geo = kernel.geometry_buffers(self._contacts)
+        return kernel.linearization(float(t), self.n, self._dense, self._contacts, self._prof, geo)
 
     def state_matrix(self, t=0.0):
         """The first-order state matrix ``A(t)`` of ``dX/dt = A X + b``."""
@@ -266,7 +283,7 @@ class System:
 
     def _exact_limit(self):
         """From all eigenvalues of ``A(t)`` (dense; cheap for a few hundred states)."""
-        with threadpool_limits(1):  # small dense problems: threads only contend
+        with one_blas_thread():
             lam = [np.linalg.eigvals(self.state_matrix(t)) for t in self.sample_times()]
         lam = np.concatenate(lam)
         return float(np.max(np.abs(lam))), rk4_step_limit(lam)
@@ -280,7 +297,7 @@ class System:
         ``M^-1/2 K M^-1/2`` and ``M^-1/2 C M^-1/2``; RK4's stability region
         contains the left half-disk of radius :data:`RK4_DISK`.
         """
-        with threadpool_limits(1):
+        with one_blas_thread():
             top = self._extreme_eigenvalues(1.0 / np.sqrt(self.mass))
         highest = float(max(top))
         return highest, RK4_DISK / highest
