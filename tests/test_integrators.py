@@ -7,6 +7,7 @@ import pytest
 from scipy.integrate import solve_ivp
 
 import ttbis_core as tt
+from ttbis_core import kernel
 from ttbis_core import reference as ref
 
 # the wheels leave the bridge onto the rigid approach at 300 km/h and the linear contact
@@ -132,6 +133,49 @@ def test_solve_ivp_on_public_rhs_matches_simulate(paper):
     assert sol.success
     for name, tol in (("car0.bounce", 1e-6), ("bridge.right.mid", 1e-6), ("rail.right.mid", 1e-4)):
         assert _max_rel(frame[name].to_numpy(), _channel(system, sol.y, name)) < tol, name
+
+
+def test_compiled_rk4_equals_rk4_on_public_rhs(paper):
+    """The compiled RK4 evaluates the contact geometry once per time level and shares it
+    between stages; textbook RK4 on ``System.rhs`` (geometry recomputed at every stage)
+    must give the same states. 40 steps, the leading wheelset 1.7 m onto the span,
+    irregularity on. Measured: 1.6e-17 relative; the mid-step geometry in stage 4 instead
+    would give 7e-3."""
+    steps = 40
+    sc = tt.with_overrides(paper, {"duration": steps * paper.dt, "output_every": 1})
+    system = tt.assemble(sc)
+    frame = tt.simulate(sc).frame
+    X, dt = system.x0.copy(), sc.dt
+    for n in range(steps):
+        t = n * dt
+        k1 = system.rhs(t, X)
+        k2 = system.rhs(t + dt / 2, X + dt / 2 * k1)
+        k3 = system.rhs(t + dt / 2, X + dt / 2 * k2)
+        k4 = system.rhs(t + dt, X + dt * k3)
+        X = X + dt / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
+    vehicle = [name for name in system.names if name in frame.columns]
+    ours = frame[vehicle].iloc[-1].to_numpy()
+    textbook = X[[system.names.index(name) for name in vehicle]]
+    assert len(vehicle) == 31
+    assert np.max(np.abs(ours - textbook)) < 1e-12 * np.max(np.abs(textbook))
+
+
+def test_wheelset_twins_share_mode_shapes_exactly(paper_system):
+    """The left wheel of each wheelset reuses the right wheel's mode shapes: same values
+    bit for bit as evaluating them itself, on and off the span."""
+    system = paper_system
+    contacts = system._contacts
+    twins = contacts[8]
+    assert np.count_nonzero(twins >= 0) == 4
+    alone = contacts[:8] + (np.full_like(twins, -1),) + contacts[9:]
+    speed = system.scenario.speed
+    for t in np.linspace(0.0, system.t_end, 13):
+        shared = kernel.geometry_buffers(contacts)
+        separate = kernel.geometry_buffers(contacts)
+        kernel.geometry(t, speed, contacts, system._prof, shared)
+        kernel.geometry(t, speed, alone, system._prof, separate)
+        for a, b in zip(shared, separate, strict=True):
+            np.testing.assert_array_equal(a, b)
 
 
 # --------------------------------------------------------------------------- default dt
