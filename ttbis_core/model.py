@@ -213,7 +213,7 @@ class System:
         """State-space right-hand side ``dX/dt`` at time ``t`` (for any ODE solver)."""
         out = np.empty(2 * self.n)
         force = np.empty(len(self.contacts))
-        geo = kernel.geometry_buffers(self._contacts)
+        geo = kernel.geometry_buffers.py_func(self._contacts)  # plain NumPy: no dispatch cost
         X = np.ascontiguousarray(X, dtype=float)
         kernel.derivative(float(t), X, out, force, self._sys, self._contacts, self._prof, geo)
         return out
@@ -222,14 +222,14 @@ class System:
         """Wheel-rail contact forces (N, compression positive) at state ``X``."""
         out = np.empty(2 * self.n)
         force = np.empty(len(self.contacts))
-        geo = kernel.geometry_buffers(self._contacts)
+        geo = kernel.geometry_buffers.py_func(self._contacts)  # plain NumPy: no dispatch cost
         X = np.ascontiguousarray(X, dtype=float)
         kernel.derivative(float(t), X, out, force, self._sys, self._contacts, self._prof, geo)
         return force
 
     def matrices(self, t=0.0):
         """Dense ``K(t)``, ``C(t)`` and load ``f(t)`` with the contacts where they are at ``t``."""
-        geo = kernel.geometry_buffers(self._contacts)
+        geo = kernel.geometry_buffers.py_func(self._contacts)  # plain NumPy: no dispatch cost
         return kernel.linearization(float(t), self.n, self._dense, self._contacts, self._prof, geo)
 
     def state_matrix(self, t=0.0):
