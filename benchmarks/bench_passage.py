@@ -188,9 +188,8 @@ def _paired_speedup(sc, system, run, grid, pairs):
         rk4.append(time.perf_counter() - start)
         walls.append(_rk45(system, run["rtol"], grid)[1])
         ratios.append(walls[-1] / rk4[-1])
-    return run | {"wall": statistics.median(walls), "rk4_wall": statistics.median(rk4)}, (
-        statistics.median(ratios)
-    )
+    medians = {"wall": statistics.median(walls), "rk4_wall": statistics.median(rk4)}
+    return run | medians, statistics.median(ratios)
 
 
 def bench_solve_ivp(sc, repeats):

@@ -209,27 +209,31 @@ class System:
         return (ptr, idx, coef), names
 
     # ------------------------------------------------------------------ public
-    def rhs(self, t, X):
-        """State-space right-hand side ``dX/dt`` at time ``t`` (for any ODE solver)."""
+    def _geometry_buffers(self):
+        """Buffers for the contact geometry, made by the plain-NumPy body of the kernel's
+        allocator (calling the compiled one from Python costs more than it allocates)."""
+        return kernel.geometry_buffers.py_func(self._contacts)
+
+    def _evaluate(self, t, X):
+        """``(dX/dt, contact forces)`` at time ``t`` and state ``X``."""
         out = np.empty(2 * self.n)
         force = np.empty(len(self.contacts))
-        geo = kernel.geometry_buffers.py_func(self._contacts)  # plain NumPy: no dispatch cost
         X = np.ascontiguousarray(X, dtype=float)
+        geo = self._geometry_buffers()
         kernel.derivative(float(t), X, out, force, self._sys, self._contacts, self._prof, geo)
-        return out
+        return out, force
+
+    def rhs(self, t, X):
+        """State-space right-hand side ``dX/dt`` at time ``t`` (for any ODE solver)."""
+        return self._evaluate(t, X)[0]
 
     def contact_forces(self, t, X):
         """Wheel-rail contact forces (N, compression positive) at state ``X``."""
-        out = np.empty(2 * self.n)
-        force = np.empty(len(self.contacts))
-        geo = kernel.geometry_buffers.py_func(self._contacts)  # plain NumPy: no dispatch cost
-        X = np.ascontiguousarray(X, dtype=float)
-        kernel.derivative(float(t), X, out, force, self._sys, self._contacts, self._prof, geo)
-        return force
+        return self._evaluate(t, X)[1]
 
     def matrices(self, t=0.0):
         """Dense ``K(t)``, ``C(t)`` and load ``f(t)`` with the contacts where they are at ``t``."""
-        geo = kernel.geometry_buffers.py_func(self._contacts)  # plain NumPy: no dispatch cost
+        geo = self._geometry_buffers()
         return kernel.linearization(float(t), self.n, self._dense, self._contacts, self._prof, geo)
 
     def state_matrix(self, t=0.0):
