@@ -9,6 +9,8 @@ import ttbis_core as tt
 from ttbis_core.assembly import RIGID_DOFS, WHEELSET_DOFS, Assembler
 from ttbis_core.params import Body
 
+GRAVITY = 9.81  # m/s^2
+
 
 def _body(mass=1000.0):
     return Body(mass=mass, Ix=100.0, Iy=200.0, Iz=300.0, height=1.0)
@@ -40,7 +42,7 @@ def test_vertical_spring_between_two_bodies_by_hand():
     asm = Assembler()
     upper = asm.add_body("upper", _body(), RIGID_DOFS)
     lower = asm.add_body("lower", _body(), WHEELSET_DOFS)
-    asm.add_spring(upper.point((2.0, 0.5, -1.0)), lower.point((0.3, -0.7, 0.2)), "z", k, c)
+    asm.add_spring(upper, (2.0, 0.5, -1.0), lower, (0.3, -0.7, 0.2), "z", k, c)
     a = np.zeros(asm.size)
     a[upper.dofs["bounce"]] = -1.0
     a[upper.dofs["roll"]] = -0.5
@@ -58,8 +60,7 @@ def test_lateral_spring_lever_arms():
     k = 1.0e5
     asm = Assembler()
     body = asm.add_body("b", _body(), RIGID_DOFS)
-    ground = ([], [], [])  # a point of the fixed ground: no DOFs
-    asm.add_spring(body.point((1.5, 0.0, 0.8)), ground, "y", k)
+    asm.add_ground_spring(body, (1.5, 0.0, 0.8), "y", k)
     K = asm.stiffness()
     d = body.dofs
     assert K[d["sway"], d["sway"]] == k
@@ -80,11 +81,15 @@ def test_car_body_suspension_stiffness_by_hand(paper_system, paper):
     i = {dof: _index(paper_system, f"car0.{dof}") for dof in RIGID_DOFS}
     assert K[i["bounce"], i["bounce"]] == pytest.approx(4 * sec.kz, rel=1e-14)
     assert K[i["sway"], i["sway"]] == pytest.approx(4 * sec.ky, rel=1e-14)
-    roll = 4 * sec.kz * sec.semi_spacing**2 + 4 * sec.ky * arm**2
-    pitch = 4 * sec.kz * car.bogie_semi_spacing**2 + 4 * sec.kx * arm**2
+    # the weight carried by the springs 0.8 m below the centre of gravity takes W h of roll
+    # and pitch stiffness (geometric stiffness); the longitudinal springs act at the centre
+    # of gravity's height, so they add no pitch stiffness (no body can surge)
+    weight_arm = car.body.mass * GRAVITY * arm
+    roll = 4 * sec.kz * sec.semi_spacing**2 + 4 * sec.ky * arm**2 - weight_arm
+    pitch = 4 * sec.kz * car.bogie_semi_spacing**2 - weight_arm
     yaw = 4 * sec.ky * car.bogie_semi_spacing**2 + 4 * sec.kx * sec.semi_spacing**2
-    assert K[i["roll"], i["roll"]] == pytest.approx(roll, rel=1e-14)  # 1.571e6 N m
-    assert K[i["pitch"], i["pitch"]] == pytest.approx(pitch, rel=1e-14)  # 8.177e7 N m
+    assert K[i["roll"], i["roll"]] == pytest.approx(roll, rel=1e-14)  # 1.243e6 N m
+    assert K[i["pitch"], i["pitch"]] == pytest.approx(pitch, rel=1e-14)  # 8.083e7 N m
     assert K[i["yaw"], i["yaw"]] == pytest.approx(yaw, rel=1e-14)
     assert K[i["sway"], i["roll"]] == pytest.approx(-4 * sec.ky * arm, rel=1e-14)
     assert K[i["bounce"], i["pitch"]] == pytest.approx(0.0, abs=1e-6)  # symmetric bogies
@@ -173,7 +178,9 @@ def test_girder_modal_mass_and_stiffness(paper, with_track):
             assert system.mass[dof] == pytest.approx(m, rel=1e-15)
             bending = EI * (i * math.pi / L) ** 4 * L / 2
             assert system.K0[dof, dof] == pytest.approx(bending + layer_k, rel=1e-13)
-            modal = 2 * beam.damping * math.sqrt(bending * m)
+            # mass-proportional damping (the paper's 2 mu omega w'): ratio / i^2 in mode i
+            zeta = beam.damping / i**2 if beam.damping_model == "mass" else beam.damping
+            modal = 2 * zeta * math.sqrt(bending * m)
             assert system.C0[dof, dof] == pytest.approx(modal + layer_c, rel=1e-12)
 
 

@@ -11,6 +11,7 @@ Quick start::
 
 from .cases import load_case, load_file, override_names, scenario_hash, with_overrides
 from .errors import (
+    AccuracyWarning,
     ContactLossWarning,
     DivergenceError,
     ParameterError,
@@ -24,6 +25,7 @@ from .sweep import sweep
 __version__ = "0.1.0"
 
 __all__ = [
+    "AccuracyWarning",
     "ContactLossWarning",
     "DivergenceError",
     "ParameterError",

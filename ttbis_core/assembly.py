@@ -22,6 +22,7 @@ RIGID_DOFS = ("bounce", "sway", "roll", "pitch", "yaw")
 WHEELSET_DOFS = ("bounce", "sway", "roll", "yaw")
 _INERTIA = {"bounce": "mass", "sway": "mass", "roll": "Ix", "pitch": "Iy", "yaw": "Iz"}
 AXES = {"x": 0, "y": 1, "z": 2}
+ROTATIONS = ("roll", "pitch", "yaw")  # about x, y, z
 
 
 @dataclass(frozen=True)
@@ -66,6 +67,49 @@ class BeamHandle:
     length: float
 
 
+@dataclass(frozen=True)
+class Element:
+    """A linear spring-damper: elongation map ``a``, stiffness, damping, body attachments."""
+
+    a: list  # (dof, coefficient)
+    k: float
+    c: float
+    ends: tuple  # (BodyHandle, point, axis, sign)
+
+    def elongation(self, q):
+        """Elongation of the element at displacements ``q``."""
+        return sum(coef * q[dof] for dof, coef in self.a)
+
+
+def rotation_hessian(p, e):
+    """Second derivative of ``e . u2`` in the rotations, ``u2 = theta x (theta x p) / 2``.
+
+    ``u2`` is the second-order displacement of a body point ``p`` (from the
+    centre of gravity) under the small rotation ``theta = (roll, pitch, yaw)``:
+    ``e . u2 = ((theta . p)(theta . e) - (theta . theta)(p . e)) / 2``, whose
+    Hessian is ``(p e^T + e p^T) / 2 - (p . e) I``.
+    """
+    p, e = np.asarray(p, dtype=float), np.asarray(e, dtype=float)
+    return 0.5 * (np.outer(p, e) + np.outer(e, p)) - (p @ e) * np.eye(3)
+
+
+def add_point_force_stiffness(K, body, p, axis, scale):
+    """Add ``scale * rotation_hessian(p, e_axis)`` on ``body``'s rotation DOFs into ``K``.
+
+    For an element end, ``scale`` is its tension times the sign of the end; for a
+    wheel pressed on a rail with compression ``P0`` (the rail's displacement minus
+    the wheel's is the element's elongation, tension ``-P0``), it is ``P0``.
+    """
+    e = np.zeros(3)
+    e[AXES[axis]] = 1.0
+    H = scale * rotation_hessian(p, e)
+    idx = [body.dofs.get(r) for r in ROTATIONS]
+    for i, di in enumerate(idx):
+        for j, dj in enumerate(idx):
+            if di is not None and dj is not None:
+                K[di, dj] += H[i, j]
+
+
 class Assembler:
     """Builder: add DOFs, bodies, beams and elements, then ask for matrices."""
 
@@ -75,6 +119,7 @@ class Assembler:
         self.gravity = []  # generalized gravity load per DOF (N), z downward
         self._k = []  # (a, k)
         self._c = []  # (a, c)
+        self._elements = []  # every element, with its attachments to rigid bodies
 
     # ------------------------------------------------------------------ DOFs
     def add_dof(self, name, mass, weight=0.0):
@@ -95,34 +140,60 @@ class Assembler:
             index[dof] = self.add_dof(f"{name}.{dof}", inertia, weight)
         return BodyHandle(name, index)
 
-    def add_beam(self, name, EI, mu, damping, length, modes):
+    def add_beam(self, name, EI, mu, length, modes, damping=0.0):
         """Add a simply supported Euler-Bernoulli beam in ``modes`` sine modes.
 
         Modal mass ``mu L / 2``, modal stiffness ``EI (i pi / L)^4 L / 2`` and
-        modal damping ``2 zeta omega_i`` times the modal mass.
+        modal damping ``2 zeta_i omega_i`` times the modal mass, with ``damping``
+        the ratio ``zeta_i`` of every mode (a number) or of each mode (an array,
+        see :func:`ttbis_core.damping.modal_ratios`).
         """
         start = len(self.names)
+        zeta = np.broadcast_to(np.asarray(damping, dtype=float), (modes,))
         for i in range(1, modes + 1):
             m_i = mu * length / 2.0
             k_i = EI * (i * np.pi / length) ** 4 * length / 2.0
             dof = self.add_dof(f"{name}.q{i}", m_i)
             if k_i > 0:
-                self.add_element([(dof, 1.0)], k_i, 2.0 * damping * np.sqrt(k_i * m_i))
+                self.add_element([(dof, 1.0)], k_i, 2.0 * zeta[i - 1] * np.sqrt(k_i * m_i))
         return BeamHandle(name, start, modes, length)
 
     # ------------------------------------------------------------------ elements
-    def add_element(self, a, k, c=0.0):
-        """Add a spring-damper whose elongation is ``sum(coef * q[dof] for dof, coef in a)``."""
+    def add_element(self, a, k, c=0.0, ends=()):
+        """Add a spring-damper whose elongation is ``sum(coef * q[dof] for dof, coef in a)``.
+
+        ``ends`` lists the element's attachments to rigid bodies as
+        ``(body, point, axis, sign)``: the elongation grows by ``sign`` times the
+        point's displacement along the unit vector of ``axis``. They are what the
+        geometric stiffness of the element's static force needs
+        (:meth:`geometric_stiffness`). Returns the element's index.
+        """
+        self._elements.append(Element(a, float(k), float(c), tuple(ends)))
         if k:
             self._k.append((a, float(k)))
         if c:
             self._c.append((a, float(c)))
+        return len(self._elements) - 1
 
-    def add_spring(self, rows_a, rows_b, axis, k, c=0.0):
-        """A spring-damper along ``axis`` between two body points (``point`` maps)."""
+    def add_spring(self, body_a, p_a, body_b, p_b, axis, k, c=0.0):
+        """A spring-damper along ``axis`` from point ``p_a`` of body A to ``p_b`` of body B.
+
+        Its elongation is the displacement of B's point minus A's along ``axis``.
+        """
         i = AXES[axis]
+        rows_a, rows_b = body_a.point(p_a), body_b.point(p_b)
         a = [(dof, -coef) for dof, coef in rows_a[i]] + list(rows_b[i])
-        self.add_element(a, k, c)
+        ends = ((body_a, tuple(p_a), axis, -1.0), (body_b, tuple(p_b), axis, 1.0))
+        return self.add_element(a, k, c, ends)
+
+    def add_ground_spring(self, body, p, axis, k, c=0.0):
+        """A spring-damper along ``axis`` from a body point to fixed ground beyond it.
+
+        The ground lies on the +``axis`` side of the point (below it, for ``z``), so
+        the elongation is minus the point's displacement along ``axis``.
+        """
+        a = [(dof, -coef) for dof, coef in body.point(p)[AXES[axis]]]
+        return self.add_element(a, k, c, ((body, tuple(p), axis, -1.0),))
 
     def add_layer(self, upper, lower, k, c):
         """A continuous spring-damper layer (per unit length) between two beams.
@@ -156,3 +227,29 @@ class Assembler:
     def damping(self):
         """Assembled constant damping matrix (symmetric)."""
         return self._matrix(self._c)
+
+    def geometric_stiffness(self, tension):
+        """Geometric stiffness of the elements' static forces, as a dense matrix.
+
+        An element carrying a static tension ``N`` (``tension(element)``, N; negative
+        in compression) whose end is a point ``p`` of a rigid body stores
+        ``N sign e . u2(p)`` of second-order potential when the body rotates,
+        ``u2`` the second-order displacement of the point (see
+        :func:`rotation_hessian`): the force, fixed in direction, does work on
+        the second-order motion of its point. Gravity acts at the centres of
+        gravity, whose displacements are DOFs, so it adds nothing here. A body
+        whose centre of gravity is a height ``h`` above vertical springs that
+        carry its weight ``W`` thus loses ``W h`` of roll and pitch stiffness.
+        """
+        K = np.zeros((self.size, self.size))
+        for element in self._elements:
+            N = tension(element)
+            if N != 0.0:
+                for body, p, axis, sign in element.ends:
+                    add_point_force_stiffness(K, body, p, axis, N * sign)
+        return K
+
+    @property
+    def elements(self):
+        """Every element added, in order."""
+        return tuple(self._elements)

@@ -13,7 +13,7 @@ from __future__ import annotations
 import hashlib
 import os
 import tomllib
-from dataclasses import fields, is_dataclass, replace
+from dataclasses import MISSING, fields, is_dataclass, replace
 from pathlib import Path
 
 from .errors import ParameterError
@@ -69,6 +69,9 @@ _KINDS = {
     },
 }
 _META_KEYS = {"unit", "source", "note", "value"}
+
+# fields of a girder that ``bridge.<field>`` sets on both girders of a two-beam bridge
+BOTH_GIRDERS = ("EI", "mu", "damping", "damping_model", "rayleigh_f1", "rayleigh_f2")
 
 # short override names -> dotted field paths
 ALIASES = {
@@ -127,6 +130,8 @@ def _build(cls, table, where, folder):
     for name, f in known.items():
         key = f"{where}: {name}"
         if name not in table:
+            if f.metadata and f.default is not MISSING:
+                continue  # optional: its default applies
             if (cls, name) in _KINDS or (cls, name) in _NESTED or f.metadata:
                 if cls is Scenario and name in ("track", "contact", "irregularity"):
                     values[name] = None
@@ -187,7 +192,7 @@ def override_names(scenario):
     names -= {"case"}
     names |= {a for a, target in ALIASES.items() if target in names}
     if isinstance(scenario.bridge, Bridge):
-        names |= {"bridge.EI", "bridge.mu", "bridge.damping"}
+        names |= {f"bridge.{leaf}" for leaf in BOTH_GIRDERS}
     if scenario.is_3d:
         names |= {n.replace("vehicle.car.", "car.") for n in names if n.startswith("vehicle.car.")}
     return sorted(names)
@@ -209,7 +214,7 @@ def _expand(scenario, name):
     """The dotted field paths that an override name sets."""
     if name in ALIASES:
         return [ALIASES[name]]
-    if isinstance(scenario.bridge, Bridge) and name in ("bridge.EI", "bridge.mu", "bridge.damping"):
+    if isinstance(scenario.bridge, Bridge) and name.removeprefix("bridge.") in BOTH_GIRDERS:
         leaf = name.split(".")[1]
         return [f"bridge.right.{leaf}", f"bridge.left.{leaf}"]
     if name.startswith("car."):

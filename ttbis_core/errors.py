@@ -25,3 +25,7 @@ class DivergenceError(TTBISError):
 
 class ContactLossWarning(UserWarning):
     """A wheel-rail contact force became tensile (the wheel would lift off)."""
+
+
+class AccuracyWarning(UserWarning):
+    """The time step is stable but too coarse for converged high-frequency outputs."""

@@ -157,8 +157,14 @@ def derivative(t, X, out, force, sysarr, contacts, prof, geo):
 
 @njit(cache=True)
 def _buffers(nsteps, every, nchan):
-    """History, peak, peak time, minimum, minimum time and last value of every channel."""
-    z = (np.zeros(nchan), np.zeros(nchan), np.zeros(nchan), np.zeros(nchan), np.zeros(nchan))
+    """History, peak, peak time, minimum, minimum time and last value of every channel.
+
+    The running minimum starts at +inf, so the first sample sets it (a channel
+    that stays positive reports its smallest value, not 0); the running peak of
+    ``|y|`` may start at 0, which every sample reaches.
+    """
+    low = np.full(nchan, np.inf)
+    z = (np.zeros(nchan), np.zeros(nchan), low, np.zeros(nchan), np.zeros(nchan))
     return (np.zeros((nsteps // every + 1, nchan)),) + z
 
 

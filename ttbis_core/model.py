@@ -23,7 +23,7 @@ from threadpoolctl import ThreadpoolController
 
 from . import irregularity as irr_mod
 from . import kernel
-from .assembly import Assembler
+from .assembly import Assembler, add_point_force_stiffness
 from .structure import add_structure
 from .vehicles import add_vehicle, train_length
 
@@ -71,6 +71,8 @@ class System:
                 if not c.fixed_force:
                     c.preload = 0.0
         self.f0 = weight - self.K0 @ self.q_static
+        self.K_geometric = self._geometric_stiffness(asm)
+        self.K0 = self.K0 + self.K_geometric
         self._pack()
 
     # ------------------------------------------------------------------ set-up
@@ -123,6 +125,22 @@ class System:
             if change < 1e-12:
                 break
         return q
+
+    def _geometric_stiffness(self, asm):
+        """Geometric stiffness of the static preloads (suspension elements and contacts).
+
+        The static forces are those of the static solution (zero without gravity);
+        ``scenario.geometric_stiffness = False`` leaves them out, as the paper's
+        printed equations do. The matrix is constant: the static forces are.
+        """
+        if not self.scenario.geometric_stiffness:
+            return np.zeros((self.n, self.n))
+        q = self.q_static
+        K = asm.geometric_stiffness(lambda element: element.k * element.elongation(q))
+        for c in self.contacts:
+            if c.body is not None and c.preload:
+                add_point_force_stiffness(K, c.body, c.point, "z", c.preload)
+        return K
 
     def _vector(self, c):
         a = np.zeros(self.n)
@@ -290,7 +308,7 @@ class System:
         with one_blas_thread():
             lam = [np.linalg.eigvals(self.state_matrix(t)) for t in self.sample_times()]
         lam = np.concatenate(lam)
-        return float(np.max(np.abs(lam))), rk4_step_limit(lam)
+        return float(np.max(np.abs(lam))), rk4_step_limit(lam), lam
 
     def _disk_limit(self):
         """A sufficient limit from two symmetric extreme eigenvalues (large systems).
@@ -304,7 +322,7 @@ class System:
         with one_blas_thread():
             top = self._extreme_eigenvalues(1.0 / np.sqrt(self.mass))
         highest = float(max(top))
-        return highest, RK4_DISK / highest
+        return highest, RK4_DISK / highest, None
 
     def _extreme_eigenvalues(self, s):
         """sqrt of the top eigenvalue of ``s K s`` and the top eigenvalue of ``s C s``, per time."""
@@ -326,12 +344,46 @@ class System:
         """Largest time step (s) for which RK4 is stable at every sample time."""
         return self._stability()[1]
 
+    @property
+    def accuracy_limit(self):
+        """Largest RK4 step (s) for converged outputs (:func:`accuracy_step`), or None.
+
+        None for large systems, whose stability limit comes from a bound rather
+        than from every eigenvalue: there the accuracy is not estimated.
+        """
+        lam = self._stability()[2]
+        return None if lam is None else accuracy_step(lam, self.scenario.duration)
+
 
 _STABILITY = {}
 #: systems up to this many states get the exact eigenvalue check
 EXACT_STATES = 300
 #: radius of the largest left half-disk inside RK4's stability region (at 123 degrees)
 RK4_DISK = 2.615
+
+
+#: tolerated worst-case phase error (rad) that RK4 accumulates on the least resolved mode
+PHASE_TOLERANCE = 0.01
+
+
+def accuracy_step(lam, duration, tolerance=PHASE_TOLERANCE):
+    """Largest RK4 step whose accumulated phase error stays within ``tolerance`` in every mode.
+
+    RK4 advances a mode of frequency ``omega`` with a relative phase error of about
+    ``(omega dt)^4 / 120`` per radian. A mode with damping ratio ``zeta`` rings for
+    about ``1 / zeta`` radians once excited (the wheelsets on their Hertz springs
+    ring at about 185 Hz with zeta ~ 0.01 after each bridge end), at most for the
+    ``omega T`` radians of a run of ``duration`` T, so its phase error adds up to
+    ``(omega dt)^4 / 120 * min(1 / zeta, omega T)``. The step keeps the largest of
+    these within ``tolerance``: a worst case, which assumes every mode excited.
+    Calibrated on the paper's case (tests/test_convergence.py): at this step every
+    reported channel is within 0.5 % of its peak of a run at a quarter of the step.
+    """
+    lam = lam[np.abs(lam) > 1e-9 * np.max(np.abs(lam))]
+    omega = np.abs(lam)
+    zeta = np.maximum(-lam.real / omega, 0.0)
+    radians = np.minimum(1.0 / np.maximum(zeta, 1e-12), omega * duration)
+    return float(np.min((120.0 * tolerance / radians) ** 0.25 / omega))
 
 
 def rk4_step_limit(lam):

@@ -10,7 +10,7 @@ pickle (for process pools and clusters).
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field, fields, is_dataclass
+from dataclasses import MISSING, dataclass, field, fields, is_dataclass
 
 from .errors import ParameterError
 
@@ -24,9 +24,16 @@ _CHECKS = {
 }
 
 
-def quantity(unit, check="positive", doc=""):
+def _field(metadata, default):
+    """A dataclass field, optional (with ``default``) when a default is given."""
+    if default is MISSING:
+        return field(metadata=metadata)
+    return field(default=default, metadata=metadata)
+
+
+def quantity(unit, check="positive", doc="", default=MISSING):
     """A dataclass field holding a real number with a unit and a range check."""
-    return field(metadata={"unit": unit, "check": check, "doc": doc})
+    return _field({"unit": unit, "check": check, "doc": doc}, default)
 
 
 def integer(check="count", doc=""):
@@ -34,14 +41,14 @@ def integer(check="count", doc=""):
     return field(metadata={"unit": "-", "check": check, "doc": doc, "type": int})
 
 
-def flag(doc=""):
+def flag(doc="", default=MISSING):
     """A dataclass field holding a boolean."""
-    return field(metadata={"unit": "-", "check": "any", "doc": doc, "type": bool})
+    return _field({"unit": "-", "check": "any", "doc": doc, "type": bool}, default)
 
 
-def choice(options, doc=""):
+def choice(options, doc="", default=MISSING):
     """A dataclass field holding one of a few strings."""
-    return field(metadata={"unit": "-", "options": tuple(options), "doc": doc, "type": str})
+    return _field({"unit": "-", "options": tuple(options), "doc": doc, "type": str}, default)
 
 
 def _unit(meta):
@@ -91,13 +98,31 @@ class _Params:
 
 
 # --------------------------------------------------------------------------- structure
+#: how the damping ratio of a beam is spread over its modes (see :mod:`ttbis_core.damping`)
+DAMPING_MODELS = ("constant", "mass", "rayleigh")
+
+
 @dataclass(frozen=True, kw_only=True)
 class Beam(_Params):
     """A uniform simply supported Euler-Bernoulli beam (bridge girder or rail)."""
 
     EI: float = quantity("N m^2", doc="flexural rigidity")
     mu: float = quantity("kg/m", doc="mass per unit length")
-    damping: float = quantity("-", "ratio", doc="modal damping ratio of every mode")
+    damping: float = quantity(
+        "-", "ratio", doc="damping ratio (every mode, mode 1, or at both Rayleigh frequencies)"
+    )
+    damping_model: str = choice(
+        DAMPING_MODELS,
+        doc="constant: the same ratio in every mode; mass: mass-proportional (the paper's "
+        "2 mu omega w', ratio of mode j = ratio / j^2); rayleigh: the ratio at two frequencies",
+        default="constant",
+    )
+    rayleigh_f1: float = quantity(
+        "Hz", "nonnegative", doc="first Rayleigh frequency; 0: the first mode", default=0.0
+    )
+    rayleigh_f2: float = quantity(
+        "Hz", "nonnegative", doc="second Rayleigh frequency; 0: the highest mode kept", default=0.0
+    )
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -118,7 +143,21 @@ class Span(_Params):
     modes: int = integer(doc="sine modes kept")
     EI: float = quantity("N m^2", doc="flexural rigidity")
     mu: float = quantity("kg/m", doc="mass per unit length")
-    damping: float = quantity("-", "ratio", doc="modal damping ratio of every mode")
+    damping: float = quantity(
+        "-", "ratio", doc="damping ratio (every mode, mode 1, or at both Rayleigh frequencies)"
+    )
+    damping_model: str = choice(
+        DAMPING_MODELS,
+        doc="constant: the same ratio in every mode; mass: mass-proportional (the paper's "
+        "2 mu omega w', ratio of mode j = ratio / j^2); rayleigh: the ratio at two frequencies",
+        default="constant",
+    )
+    rayleigh_f1: float = quantity(
+        "Hz", "nonnegative", doc="first Rayleigh frequency; 0: the first mode", default=0.0
+    )
+    rayleigh_f2: float = quantity(
+        "Hz", "nonnegative", doc="second Rayleigh frequency; 0: the highest mode kept", default=0.0
+    )
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -257,6 +296,10 @@ class Scenario(_Params):
     method: str = choice(("rk4", "newmark"))
     output_every: int = integer(doc="store every n-th step in the history")
     gravity: bool = flag()
+    geometric_stiffness: bool = flag(
+        doc="add the geometric stiffness of the static preloads (suspension and contact)",
+        default=True,
+    )
     with_track: bool = flag()
     bridge: Bridge | Span = None
     track: Track | None = None

@@ -10,7 +10,7 @@ import numpy as np
 import pandas as pd
 
 from . import kernel
-from .errors import ContactLossWarning, DivergenceError, UnstableTimeStepError
+from .errors import AccuracyWarning, ContactLossWarning, DivergenceError, UnstableTimeStepError
 from .model import assemble
 
 
@@ -91,6 +91,26 @@ def check_time_step(system):
         )
 
 
+def check_accuracy(system):
+    """Warn when a stable ``dt`` is too coarse for converged outputs; return the bound.
+
+    The bound is :attr:`System.accuracy_limit` (RK4 only; None when not estimated).
+    """
+    sc = system.scenario
+    if sc.method != "rk4":
+        return None
+    bound = system.accuracy_limit
+    if bound is not None and sc.dt > bound * (1.0 + 1e-9):
+        warnings.warn(
+            f"dt = {sc.dt:.4g} s is stable but coarser than the {bound:.3g} s this system needs "
+            "for converged high-frequency outputs (accelerations, contact forces and rail "
+            f"channels may be off by more than 0.5 % of their peaks); use dt <= {bound:.3g} s",
+            AccuracyWarning,
+            stacklevel=3,
+        )
+    return bound
+
+
 def integrate(system, history=True):
     """Run the compiled integrator; returns the raw arrays and the number of steps."""
     sc = system.scenario
@@ -142,6 +162,7 @@ def simulate(scenario, history=True):
     start = time.perf_counter()
     system = assemble(scenario)
     check_time_step(system)
+    accuracy_dt = check_accuracy(system)
     Y, peak, tpeak, (low, tlow), nsteps, every = integrate(system, history)
     names = system.channels
     if history:
@@ -150,7 +171,14 @@ def simulate(scenario, history=True):
     else:
         frame = pd.DataFrame(columns=names, index=pd.Index([], name="time"), dtype=float)
     wall = time.perf_counter() - start
-    info = {"dofs": system.n, "rk4_limit": system.rk4_limit if scenario.method == "rk4" else None}
+    info = {
+        "dofs": system.n,
+        "rk4_limit": system.rk4_limit if scenario.method == "rk4" else None,
+        "accuracy_dt": accuracy_dt,
+        "converged": None
+        if accuracy_dt is None
+        else bool(scenario.dt <= accuracy_dt * 1.000000001),
+    }
     minimum = pd.Series(low, index=names, name="minimum")
     info["contact_loss"] = _warn_contact_loss(system, minimum, pd.Series(tlow, index=names))
     return Result(

@@ -14,6 +14,9 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+import numpy as np
+
+from .damping import modal_ratios
 from .params import Bridge, Span
 from .vehicles import SIDES
 
@@ -26,13 +29,21 @@ class Structure:
     probes: dict  # output name -> BeamHandle, reported at mid-span
 
 
+def _beam(asm, name, params, length, modes, EI=None, mu=None):
+    """A beam with the damping model of ``params`` (EI and mu may be given instead)."""
+    EI = params.EI if EI is None else EI
+    mu = params.mu if mu is None else mu
+    j = np.arange(1, modes + 1)
+    omegas = (j * np.pi / length) ** 2 * np.sqrt(EI / mu)
+    zeta = modal_ratios(params, omegas)
+    return asm.add_beam(name, EI, mu, length, modes, zeta)
+
+
 def _track_side(asm, name, girder, track, length, modes):
     """Rail, sleeper and ballast layers on one girder; returns the rail."""
-    rail = asm.add_beam(
-        f"rail.{name}", track.rail.EI, track.rail.mu, track.rail.damping, length, modes
-    )
-    sleeper = asm.add_beam(f"sleeper.{name}", 0.0, track.ms / track.spacing, 0.0, length, modes)
-    ballast = asm.add_beam(f"ballast.{name}", 0.0, track.mba / track.spacing, 0.0, length, modes)
+    rail = _beam(asm, f"rail.{name}", track.rail, length, modes)
+    sleeper = asm.add_beam(f"sleeper.{name}", 0.0, track.ms / track.spacing, length, modes)
+    ballast = asm.add_beam(f"ballast.{name}", 0.0, track.mba / track.spacing, length, modes)
     asm.add_layer(rail, sleeper, track.kp / track.spacing, track.cp / track.spacing)
     asm.add_layer(sleeper, ballast, track.kb / track.spacing, track.cb / track.spacing)
     asm.add_layer(ballast, girder, track.kf / track.spacing, track.cf / track.spacing)
@@ -44,7 +55,7 @@ def add_structure(asm, scenario):
     bridge = scenario.bridge
     L, n = bridge.length, bridge.modes
     if isinstance(bridge, Span):
-        beam = asm.add_beam("bridge", bridge.EI, bridge.mu, bridge.damping, L, n)
+        beam = _beam(asm, "bridge", bridge, L, n)
         return Structure((beam,), {"bridge.mid": beam})
     if not isinstance(bridge, Bridge):
         raise TypeError(f"unknown bridge type {type(bridge).__name__}")
@@ -53,13 +64,12 @@ def add_structure(asm, scenario):
     for name, _ in SIDES:
         girder = getattr(bridge, name)
         if scenario.with_track:
-            beam = asm.add_beam(f"bridge.{name}", girder.EI, girder.mu, girder.damping, L, n)
+            beam = _beam(asm, f"bridge.{name}", girder, L, n)
             top = _track_side(asm, name, beam, scenario.track, L, n)
             probes[f"rail.{name}.mid"] = top
         else:
-            beam = asm.add_beam(
-                f"bridge.{name}", girder.EI + rail.EI, girder.mu + rail.mu, girder.damping, L, n
-            )
+            EI, mu = girder.EI + rail.EI, girder.mu + rail.mu
+            beam = _beam(asm, f"bridge.{name}", girder, L, n, EI, mu)
             top = beam
         probes[f"bridge.{name}.mid"] = beam
         contact.append(top)

@@ -6,9 +6,9 @@ either a tidy sweep table (one row per passage, from :func:`ttbis_core.sweep.swe
 dicts; the ``*_versus_paper`` functions put our numbers next to the ones the paper's text
 quotes (:data:`ttbis_core.paper.QUOTED`).
 
-Every passage runs with ``dt = min(dt of the case, SAFETY x RK4 stability limit)`` (see
-:func:`stable_dt`): the case's step where it is stable, a smaller one for stiff settings
-(short spans, stiff pads).
+Every passage runs with ``dt = min(dt of the case, SAFETY x RK4 stability limit, RK4
+accuracy limit)`` (see :func:`stable_dt`): the case's step where it is stable and
+converged, a smaller one for stiff settings (short spans, stiff pads).
 
 Sweeps are run for both structure models, TBI (``with_track = False``) and TTBIS
 (``with_track = True``), so every table has a ``with_track`` column.
@@ -86,10 +86,17 @@ def parameters(overrides=None, case=CASE, names=None):
 
 # --------------------------------------------------------------------------- time step
 def stable_dt(scenario, safety=SAFETY):
-    """``min(scenario.dt, safety x RK4 stability limit)`` of the assembled scenario."""
+    """``min(scenario.dt, safety x RK4 stability limit, RK4 accuracy limit)``.
+
+    The accuracy limit (:attr:`ttbis_core.System.accuracy_limit`) keeps every reported
+    channel converged where a setting raises the system's frequencies (stiff pads,
+    short spans).
+    """
     if scenario.method != "rk4":
         return scenario.dt
-    return float(min(scenario.dt, safety * assemble(scenario).rk4_limit))
+    system = assemble(scenario)
+    accuracy = system.accuracy_limit or np.inf
+    return float(min(scenario.dt, safety * system.rk4_limit, accuracy))
 
 
 def with_stable_dt(points, case=CASE, base=None):

@@ -31,6 +31,8 @@ class WheelContact:
     preload: float = 0.0  # static contact force P0 (N), filled in by the statics
     fixed_force: bool = False  # True: preload is a prescribed force, not from statics
     extra: dict = field(default_factory=dict)
+    body: object = None  # the rigid body whose point is in contact (BodyHandle), if any
+    point: tuple = (0.0, 0.0, 0.0)  # that point, from the body's centre of gravity
 
 
 def car_centre_spacing(train):
@@ -40,15 +42,22 @@ def car_centre_spacing(train):
 
 
 def _suspension(asm, upper, upper_height, lower, lower_height, x_upper, stage):
-    """Both sides of one suspension stage between two bodies, in x, y and z."""
+    """Both sides of one suspension stage between two bodies, in x, y and z.
+
+    The vertical and lateral spring-dampers act at the stage height. The
+    longitudinal ones act at each body's centre-of-gravity height: no body has a
+    surge DOF, so at the stage height they would act as pitch springs (doubling
+    a bogie's pitch stiffness) instead of relieving through surge as a real
+    bogie does; the paper uses them in yaw, through their lateral arms
+    (Eqs. 3e and 3j), and so do we.
+    """
     z = -stage.height  # z of the stage, downward from rail top
     for _, side in SIDES:
         y = side * stage.semi_spacing
-        pa = upper.point((x_upper, y, z + upper_height))
-        pb = lower.point((0.0, y, z + lower_height))
-        asm.add_spring(pa, pb, "z", stage.kz, stage.cz)
-        asm.add_spring(pa, pb, "y", stage.ky, stage.cy)
-        asm.add_spring(pa, pb, "x", stage.kx, stage.cx)
+        pa, pb = (x_upper, y, z + upper_height), (0.0, y, z + lower_height)
+        asm.add_spring(upper, pa, lower, pb, "z", stage.kz, stage.cz)
+        asm.add_spring(upper, pa, lower, pb, "y", stage.ky, stage.cy)
+        asm.add_spring(upper, (x_upper, y, 0.0), lower, (0.0, y, 0.0), "x", stage.kx, stage.cx)
 
 
 def add_car(asm, car, k, x_centre, contact, g):
@@ -66,15 +75,17 @@ def add_car(asm, car, k, x_centre, contact, g):
                 asm, bogie, car.bogie.height, wheelset, car.wheelset.height, xw, car.primary
             )
             for s, (name, side) in enumerate(SIDES):
-                rows = wheelset.point((0.0, side * car.contact_semi_spacing, car.wheelset.height))
-                asm.add_element(rows[1], contact.lateral_stiffness)  # lateral restraint by the rail
+                point = (0.0, side * car.contact_semi_spacing, car.wheelset.height)
+                asm.add_ground_spring(wheelset, point, "y", contact.lateral_stiffness)
                 contacts.append(
                     WheelContact(
                         name=f"contact{k}.{n}.{name}",
-                        e=rows[2],
+                        e=wheelset.point(point)[2],
                         x0=x_centre + xb + xw,
                         k=contact.stiffness,
                         side=s,
+                        body=wheelset,
+                        point=point,
                     )
                 )
     return contacts
