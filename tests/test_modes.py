@@ -113,3 +113,47 @@ def test_cli_modes_writes_csv(tmp_path):
     right = table[table["beam"] == "right"]
     np.testing.assert_array_equal(np.round(right["critical_speed_m_s"], 2), TABLE5["right"][1])
     assert "289.28" in proc.stdout
+
+
+# --------------------------------------------------------------------------- model outputs
+# The girders' EI is reconstructed from Table 5's frequencies, so the comparisons above check
+# that reconstruction. The tests below check the model's own eigenfrequencies against Eq. 19
+# for beams that Table 5 knows nothing about: EI, mu and L chosen here.
+OTHER_BEAM = {"bridge.EI": 3.1e10, "bridge.mu": 8.0e3, "bridge.length": 37.0}
+
+
+def _structure_frequencies(system):
+    """Natural frequencies (Hz) of the assembled structure alone (no wheel on it)."""
+    from scipy import linalg
+
+    s = system.n_structure
+    K = system.K0[:s, :s]
+    lam = linalg.eigh(K, np.diag(system.mass[:s]), eigvals_only=True)
+    return np.sqrt(lam) / (2 * math.pi)
+
+
+def test_tbi_structure_eigenfrequencies_are_eq19_of_girder_and_rail(paper):
+    sc = tt.with_overrides(paper, {**OTHER_BEAM, "with_track": False})
+    got = np.sort(_structure_frequencies(tt.assemble(sc)))
+    rail, L = sc.track.rail, sc.bridge.length
+    EI, mu = 3.1e10 + rail.EI, 8.0e3 + rail.mu
+    expected = np.sort([_eq19(EI, mu, L, j) for j in range(1, 5)] * 2)  # two equal girders
+    np.testing.assert_allclose(got, expected, rtol=1e-12)
+
+
+def test_ttbis_girder_modes_carry_the_track_mass(paper):
+    """With track, girder mode j moves rail, sleepers and ballast with it (their own modes
+    are hundreds of Hz): Eq. 19 with girder plus rail rigidity and the whole mass per length."""
+    sc = tt.with_overrides(paper, OTHER_BEAM)
+    got = np.sort(_structure_frequencies(tt.assemble(sc)))
+    track, L = sc.track, sc.bridge.length
+    EI = 3.1e10 + track.rail.EI
+    mu = 8.0e3 + track.rail.mu + (track.ms + track.mba) / track.spacing
+    expected = np.array([_eq19(EI, mu, L, j) for j in range(1, 5)])
+    girder = got[0:8:2]
+    np.testing.assert_array_equal(got[0:8:2], got[1:8:2])  # equal right and left girders
+    # mode 1 (2.1 Hz) is far below the ballast-on-subgrade modes (56 Hz): quasi-rigid track
+    assert girder[0] == pytest.approx(expected[0], rel=3e-4)  # measured 1.0e-4
+    # a flexible track under a mass adds flexibility: every girder mode lies below the bound
+    assert np.all(girder < expected) and np.all(girder > 0.9 * expected)  # mode 4: -3.7 %
+    assert got[8] > 50.0  # then the track's own modes
