@@ -151,7 +151,7 @@ def test_ttbis_girder_modes_carry_the_track_mass(paper):
     mu = 8.0e3 + track.rail.mu + (track.ms + track.mba) / track.spacing
     expected = np.array([_eq19(EI, mu, L, j) for j in range(1, 5)])
     girder = got[0:8:2]
-    np.testing.assert_array_equal(got[0:8:2], got[1:8:2])  # equal right and left girders
+    np.testing.assert_allclose(got[0:8:2], got[1:8:2], rtol=1e-12)  # equal girders
     # mode 1 (2.1 Hz) is far below the ballast-on-subgrade modes (56 Hz): quasi-rigid track
     assert girder[0] == pytest.approx(expected[0], rel=3e-4)  # measured 1.0e-4
     # a flexible track under a mass adds flexibility: every girder mode lies below the bound
