@@ -634,9 +634,12 @@ report.show(table)
 - Below the limit the results do not depend on `dt` for practical purposes: the curves of
   Fig. 8 and 9 coincide, and even at the limit the car-body acceleration is within a few
   tenths of a per cent. The error falls with the fourth power of `dt`, as RK4 should.
-- The reference case's time step (in the parameter table) is about half the limit; its
-  errors are far below anything the reconstructed parameters could justify, and a passage of
-  10 s takes well under a second.
+- The reference case's time step, `2.5e-4 s` (in the parameter table), is about a quarter of
+  the limit: not for the car body and the bridge, which are converged at twice that step, but
+  for the stiff channels (contact forces, wheelset and rail accelerations), which ring after
+  each bridge end and need it to be within 0.5 % of their peaks (at `5e-4 s` they were off by
+  3-7 %). The run estimates the step its least resolved mode needs and warns when `dt` is
+  coarser (`tt.AccuracyWarning`, `result.info["converged"]`).
 - An unconditionally stable scheme (Newmark) at the paper's `1e-2 s` gets the car-body and
   bridge histories within about 1 % (displacements) and a few per cent (car-body
   acceleration): for these outputs `1e-2 s` is indeed sufficient, with such a scheme.
@@ -748,7 +751,14 @@ figures.save_figure(fig, "fig12_bridge_midpoint");
 
 The whole 10 s: the car needs `(L + d) / v` = (50 + 20) m / 83.3 m/s = 0.84 s to cross, and
 then runs on the rigid approach with the irregularity continuing, so its car body settles in
-its own (suspension) frequencies while the bridge rings down with its 1 % damping.
+its own (suspension) frequencies while the bridge rings down (1 % damping in its first mode,
+mass-proportional as in the paper's Eq. 5, so 0.25 % in its second).
+
+*The paper and our model differ here.* The paper's text describes the train still
+oscillating on a flexible track after the bridge ("minimal oscillations continue in the
+simulation analysis with the track"); its equations, and ours, carry the track in the span's
+sine modes only, so after the bridge our car runs on rigid ground. The late oscillations of
+our TTBIS car come from the bridge and the irregularity, not from a track beyond the bridge.
 """),
     code("""
 fig = plotting.histories(runs, ["car0.bounce", "car0.bounce.acc"], marks={"last axle leaves": crossing})
@@ -822,6 +832,17 @@ sway = pd.DataFrame({name: widgets.cached_simulate(tt.load_case("paper", ov)).pe
 sway
 """),
     md("""
+### The geometric stiffness of the preloads
+
+Our model includes the linearised moment of the static preloads (the car body's weight acts
+0.8 m above the air springs that carry it, which takes `m g h` = 3.3e5 N m/rad from its roll
+stiffness of about 1.6e6 N m/rad); the paper's printed equations leave it out. Its effect on
+the lateral peaks, with (`on`) and without (`off`) it:
+"""),
+    code("""
+studies.geometric_stiffness_effect()
+"""),
+    md("""
 **Why they differ.**
 
 - *Car-body bounce* is about 7 % above the paper's for both models, and, as in the paper,
@@ -833,6 +854,9 @@ sway
   (ours: a seeded profile with a standard deviation of 1 mm; the paper's amplitude is not
   stated) and on the suspension damping (published, not the paper's). In our model the track
   changes it by less than 1 %; in the paper it drops by 6 %.
+- *Lateral outputs and the geometric stiffness.* The paper's printed equations omit the
+  geometric stiffness of the preloads, ours include it: it raises car-body roll by about
+  40 % and sway by about 8 % (table above), so part of the difference below is this term.
 - *Sway* is 25 (TBI) to 45 (TTBIS) times the paper's, and the track does not halve it. The
   table above shows where ours comes from: mostly from **roll**, because the right beam is
   7 % softer than the left (Table 5) and sags more, tilting the track; the two rails'

@@ -26,7 +26,8 @@ session = notebook.setup()"""
 CONTACT = """\
 **About the `warnings` column.** In most passages a wheel-rail force goes briefly tensile,
 mostly when a wheel leaves the bridge: the rails end at the bridge ends (the approaches are
-rigid, as in the paper), where the slope of the deflected rail jumps, and the linear contact
+rigid: the paper's equations carry the track in the span's sine modes, although its text
+describes a track that continues), where the slope of the deflected rail jumps, and the linear contact
 spring is pulled for an instant. A real wheel would lift off; the linear contact model does
 not represent that (see the README). It shows in the contact forces, which these studies do
 not use. The sweep keeps each run's messages in its `warnings` column; we count them here
@@ -519,8 +520,9 @@ used published values (Zhai et al.) for them.
 - With the paper's four sine modes the rail cannot bend locally; with 60 modes the soft
   pads add about 5 % to the car-body bounce, consistent with a simple beam-on-foundation
   estimate.
-- Stiff pads raise the track's frequencies: at 10 $k_p$ the RK4 step must be below about
-  4.3e-4 s, smaller than the case's 5e-4 s.
+- Stiff pads raise the track's frequencies: at 10 $k_p$ RK4 is stable below about 4.3e-4 s
+  but needs about 1e-4 s for converged rail and contact channels, and the study uses that
+  step (`studies.stable_dt`), smaller than the case's 2.5e-4 s.
 - The paper's large effect of soft pads (+46 % displacement, +38 % acceleration) is not
   reproduced.
 """,

@@ -7,7 +7,9 @@ continuous spring-damper layers (``k / spacing``). Because the layers share the
 mode shapes, mode ``i`` of one layer couples only to mode ``i`` of its
 neighbours. Without track (TBI) the rail is fixed to the girder: one beam per
 side with the summed rigidity and mass. Rail, sleepers and ballast end at the
-bridge ends like the girder (the approaches are rigid), as in the paper.
+bridge ends like the girder, and the approaches are rigid: that is the basis the
+paper's equations use (the span's sine modes), while its text describes the
+track as continuing past the bridge (see README, "What the paper says").
 """
 
 from __future__ import annotations

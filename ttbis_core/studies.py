@@ -193,6 +193,36 @@ def simulate(case=CASE, overrides=None):
     return result
 
 
+LATERAL = ["car0.sway", "car0.roll", "car0.yaw", "car0.sway.acc", "car0.roll.acc"]
+
+
+def geometric_stiffness_effect(columns=LATERAL, case=CASE, base=None):
+    """Peaks with and without the geometric stiffness of the preloads, both models.
+
+    The paper's printed equations leave out the linearised moment of the static
+    preloads; ours include it (``geometric_stiffness = True``). Returns a table indexed
+    by model (TBI, TTBIS) with the peaks of ``columns`` with (``on``) and without
+    (``off``) it and their ratio.
+    """
+    rows = {}
+    for with_track in (False, True):
+        peaks = {
+            flag: simulate(
+                case, {**(base or {}), "with_track": with_track, "geometric_stiffness": flag}
+            ).peaks()[columns]
+            for flag in (True, False)
+        }
+        for col in columns:
+            rows[(_SHORT[with_track], col)] = {
+                "on": peaks[True][col],
+                "off": peaks[False][col],
+                "on / off": peaks[True][col] / peaks[False][col],
+            }
+    table = pd.DataFrame(rows).T
+    table.index.names = ["model", "output"]
+    return table
+
+
 def runs(settings, case=CASE, base=None):
     """``{label: Result}`` for ``settings = {label: overrides}`` (see :func:`simulate`)."""
     return {label: simulate(case, {**(base or {}), **ov}) for label, ov in settings.items()}
