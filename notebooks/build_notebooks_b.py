@@ -27,11 +27,11 @@ CONTACT = """\
 **About the `warnings` column.** In most passages a wheel-rail force goes briefly tensile,
 mostly when a wheel leaves the bridge: the rails end at the bridge ends (the approaches are
 rigid: the paper's equations carry the track in the span's sine modes, although its text
-describes a track that continues), where the slope of the deflected rail jumps, and the linear contact
-spring is pulled for an instant. A real wheel would lift off; the linear contact model does
-not represent that (see the README). It shows in the contact forces, which these studies do
-not use. The sweep keeps each run's messages in its `warnings` column; we count them here
-rather than print them."""
+describes a track that continues), where the slope of the deflected rail jumps, and the
+linear contact spring is pulled for an instant. A real wheel would lift off; the linear
+contact model does not represent that (see the README). It shows in the contact forces,
+which these studies do not use. The sweep keeps each run's messages in its `warnings`
+column; we count them here rather than print them."""
 
 CONTACT_CHECK = """\
 Are the car-body and bridge outputs affected? A contact spring four times softer than the
