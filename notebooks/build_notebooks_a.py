@@ -226,7 +226,10 @@ vehicle-bridge problems the paper validates against?
 modes, crossed by
 1. a constant moving force (Fryba's closed form),
 2. Biggs' one-axle sprung mass (paper's Fig. 4a), and
-3. Yang & Wu's two-axle suspended rigid beam with bounce and pitch (Fig. 4b).
+3. Yang & Wu's two-axle suspended rigid beam with bounce and pitch (Fig. 4b),
+
+and, beyond the paper, the 31-DOF car itself in its pitch plane (4) against an independent
+planar half car.
 
 The paper only says that its results and the literature's were "quite comparable", without
 numbers. We compare instead with **independent reference solutions** of the same equations
@@ -234,7 +237,7 @@ numbers. We compare instead with **independent reference solutions** of the same
 hand and integrated with SciPy's DOP853 at a tolerance of 1e-10), and require the largest
 difference over the whole history to stay below 0.5 % of the peak.
 """),
-    code(setup(COMMON | {"modes", "reference", "widgets"})),
+    code(setup(COMMON | {"modes", "reference", "reference_pitch", "widgets"}, warn=True)),
     md("""
 ## Parameters
 
@@ -348,6 +351,33 @@ fig = plotting.side_by_side(
 figures.save_figure(fig, "fig05_validation");
 """),
     md("""
+## 4. The 31-DOF car in its pitch plane against a planar half car
+
+With equal girders and smooth rails the 3-D car moves only in its vertical plane. The
+reference (`ttbis_core.reference_pitch`) is a planar half car written from its own
+equations (car body and bogies in bounce and pitch, wheelsets in bounce, on the modal beam,
+integrated with DOP853); it shares no code with the model. It checks the car-body and bogie
+pitch, which no 2-D case touches: the longitudinal suspension springs must not act in pitch
+(no body can surge), and the static loads' geometric stiffness must.
+"""),
+    code("""
+warnings.filterwarnings("ignore", category=tt.ContactLossWarning)  # at the bridge exit
+right = tt.load_case("paper").bridge.right
+plane = tt.load_case("paper", {"with_track": False, "irregularity": False, "duration": 1.5,
+                               "bridge.left.EI": right.EI, "bridge.left.mu": right.mu})
+plane_run = tt.simulate(plane)
+plane_ref = reference_pitch.half_car(plane)
+pitch_columns = ["car0.pitch", "bogie0.1.pitch", "bogie0.2.pitch", "car0.bounce"]
+err_plane = plotting.deviation(plane_run, plane_ref, pitch_columns)
+assert (err_plane["relative_error"] < 1e-3).all(), err_plane
+err_plane
+"""),
+    code("""
+fig = plotting.histories({"ttbis (31 DOF, RK4)": plane_run, "planar half car (DOP853)": plane_ref},
+                         pitch_columns, ncols=2, styles={"planar half car (DOP853)": {"color": "k", "lw": 0.9}})
+figures.save_figure(fig, "fig05d_pitch_plane");
+"""),
+    md("""
 ## Try it: Biggs' sprung mass at other speeds
 
 The slider sets the speed (m/s); the run lasts until the mass has crossed the beam plus
@@ -427,8 +457,14 @@ report.show(results)
 - The paper's printed modulus for the Yang & Wu beam (2.943 GPa) is a misprint of the
   original 29.43 GPa; its suspension and pitch inertia are not stated, so our Yang & Wu
   vehicle is that of the literature, not necessarily the paper's.
-- These checks test the moving contacts, the modal beam and the integrator; the track
-  layers and the 3-D car are checked in the other notebooks and the test suite.
+- The 31-DOF car in its pitch plane agrees with the independent planar half car to better
+  than 1e-3 of each peak (car-body and bogie pitch, bounce): the longitudinal springs add no
+  pitch stiffness and the static loads' geometric stiffness is there. Before that correction
+  the bogie pitch differed by about 50 %.
+- These checks test the moving contacts, the modal beam, the integrator and the car's
+  vertical plane; the track layers and the car's lateral matrices are checked in the other
+  notebooks and the test suite (the 31-DOF matrices entry by entry against a Lagrange
+  derivation with sympy).
 """),
 ]
 
