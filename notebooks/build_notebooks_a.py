@@ -3,11 +3,10 @@
 Usage (from the repository root)::
 
     python notebooks/build_notebooks_a.py            # write the notebooks, no outputs
-    python notebooks/build_notebooks_a.py --execute  # also run them and keep the outputs
-                                                     # of the '# NBVAL_CHECK_OUTPUT' cells
+    python notebooks/build_notebooks_a.py --execute  # also run them (regenerates figures)
 
-The notebooks are stored without outputs and without widget state, except the
-outputs of the cells marked ``# NBVAL_CHECK_OUTPUT``, which nbval compares.
+The notebooks are stored without outputs and without widget state; their numbers are
+guarded by the regression tests (tests/test_regression_studies.py).
 """
 
 # ruff: noqa: E501  (the cells are notebook code, where long lines are allowed)
@@ -22,7 +21,11 @@ def setup(modules, numpy=True, warn=False):
     if warn:
         lines += ["import warnings", ""]
     lines += (["import numpy as np"] if numpy else []) + ["import pandas as pd", ""]
-    lines += ["import ttbis_core as tt", f"from ttbis_core import {', '.join(sorted(modules))}", ""]
+    names = ", ".join(sorted(modules))
+    line = f"from ttbis_core import {names}"
+    if len(line) > 100:  # wrapped as ruff's isort would
+        line = "from ttbis_core import (\n" + "".join(f"    {m},\n" for m in sorted(modules)) + ")"
+    lines += ["import ttbis_core as tt", line, ""]
     lines += ["session = notebook.setup()"]
     return "\n".join(lines)
 
@@ -700,7 +703,7 @@ bridge's natural frequencies and the critical speeds they imply (Table 5)?
 time step (see notebook 02), the seeded random irregularity (results that depend on it
 depend on the seed).
 """),
-    code(setup(COMMON | {"modes", "paper", "widgets"}, numpy=False, warn=True)),
+    code(setup(COMMON | {"modes", "paper", "studies", "widgets"}, numpy=False, warn=True)),
     md("""
 ## Parameters
 

@@ -3,12 +3,11 @@
 Usage (from the repository root)::
 
     python notebooks/build_notebooks_b.py              # write the notebooks, no outputs
-    python notebooks/build_notebooks_b.py --execute    # also run them and keep the outputs
-                                                       # of the '# NBVAL_CHECK_OUTPUT' cells
+    python notebooks/build_notebooks_b.py --execute    # also run them (regenerates figures)
     python notebooks/build_notebooks_b.py --execute 04_speed_sweep.ipynb
 
-The notebooks are stored without outputs and without widget state, except the outputs of
-the cells marked ``# NBVAL_CHECK_OUTPUT`` (the paper-vs-ours tables), which nbval compares.
+The notebooks are stored without outputs and without widget state; their paper-vs-ours
+numbers are guarded by the regression tests (tests/test_regression_studies.py).
 Running them writes ``figures/fig14_*.png`` ... ``figures/fig26_*.png``.
 """
 

@@ -1,7 +1,8 @@
 """Shared machinery of the notebook builders: build, execute, strip, write.
 
-The notebooks are stored without outputs and without widget state, except the
-text outputs of the cells marked ``# NBVAL_CHECK_OUTPUT``, which nbval compares.
+The notebooks are stored without outputs and without widget state. Their
+paper-vs-ours tables are shown for reading; the numbers are guarded by the pytest
+regression tests (``tests/test_regression_studies.py``), with explicit tolerances.
 """
 
 from __future__ import annotations
@@ -18,7 +19,6 @@ from nbformat.v4 import new_code_cell, new_markdown_cell, new_notebook
 from ttbis_core.figures import execute_notebook as execute
 
 HERE = Path(__file__).resolve().parent
-CHECK = "# NBVAL_CHECK_OUTPUT"
 
 
 def md(text):
@@ -32,8 +32,8 @@ def code(text):
 
 
 def checked(text):
-    """A code cell whose output nbval compares with the stored one."""
-    return code(CHECK + "\n" + text.strip("\n"))
+    """A code cell with a paper-vs-ours table (guarded by the regression tests, not nbval)."""
+    return code(text)
 
 
 def build(cells):
@@ -54,17 +54,12 @@ def build(cells):
 
 
 def strip(nb):
-    """No widget state; no outputs (nor counts) except the text outputs of the checked cells."""
+    """No widget state, no outputs, no execution counts."""
     nb.metadata.pop("widgets", None)
     for cell in nb.cells:
         cell.metadata.pop("execution", None)
-        if cell.cell_type != "code":
-            continue
-        keep = []
-        if cell.source.startswith(CHECK):
-            keep = [o for o in cell.outputs if o.get("name") == "stdout"]
-        cell.outputs = keep
-        if not keep:  # nbval runs a cell with stored outputs only if it has a count
+        if cell.cell_type == "code":
+            cell.outputs = []
             cell.execution_count = None
     return nb
 
