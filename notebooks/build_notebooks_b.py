@@ -408,8 +408,10 @@ car body's response?
 passages of 10 s (the reference passage is in both sets).
 
 **Time step.** Stiffer pads raise the track's highest frequencies: at 10 $k_p$ the RK4
-stability limit falls below the case's time step. Each run uses
-$\\min(\\Delta t_{case},\\ 0.8\\,\\Delta t_{RK4\\,limit})$ (`studies.stable_dt`).
+stability limit falls below the case's time step, and the step the rail and contact channels
+need to converge falls further. Each run uses
+$\\min(\\Delta t_{case},\\ 0.8\\,\\Delta t_{RK4\\,limit},\\ \\Delta t_{accuracy})$
+(`studies.stable_dt`).
 """),
     *setup_cells("""
 studies.parameters({"speed": 300 / 3.6}, names=["speed", "duration", "dt", "with_track", "track."])
@@ -465,6 +467,12 @@ figures.save_figure(fig, "fig23_ballast_stiffness");
     md("""
 As in the paper, the ballast stiffness leaves the car body's displacement and acceleration
 almost unchanged. The paper also sees less roll with soft ballast; ours does not change.
+
+*The paper and our model differ after the bridge.* The paper describes the soft-pad car
+still oscillating after it has left the bridge, "as the train only runs on the track after
+2 s". Its equations, and ours, carry the track in the span's sine modes: the track ends at
+the abutments, and after the bridge our car runs on rigid ground, where the pads no longer
+act (README, "What the paper says").
 """),
     md(CONTACT_RUNS),
     code("studies.contact_loss({**kp, **kb})"),
