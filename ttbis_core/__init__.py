@@ -9,7 +9,14 @@ Quick start::
     res.peaks()    # max |value| per column
 """
 
-from .cases import load_case, load_file, override_names, scenario_hash, with_overrides
+from .cases import (
+    load_case,
+    load_file,
+    override_names,
+    provenance,
+    scenario_hash,
+    with_overrides,
+)
 from .errors import (
     AccuracyWarning,
     ContactLossWarning,
@@ -17,6 +24,7 @@ from .errors import (
     ParameterError,
     TTBISError,
     UnstableTimeStepError,
+    UnusualValueWarning,
 )
 from .model import System, assemble
 from .simulate import Result, simulate
@@ -33,11 +41,13 @@ __all__ = [
     "System",
     "TTBISError",
     "UnstableTimeStepError",
+    "UnusualValueWarning",
     "__version__",
     "assemble",
     "load_case",
     "load_file",
     "override_names",
+    "provenance",
     "scenario_hash",
     "simulate",
     "sweep",

@@ -29,3 +29,7 @@ class ContactLossWarning(UserWarning):
 
 class AccuracyWarning(UserWarning):
     """The time step is stable but too coarse for converged high-frequency outputs."""
+
+
+class UnusualValueWarning(UserWarning):
+    """A parameter is valid but outside the range engineers typically use (a likely slip)."""

@@ -1,18 +1,29 @@
 """Parameter sets as frozen dataclasses.
 
-Every field carries its SI unit and its admissible range in the field's
-metadata; ``__post_init__`` checks them, so a value set from a TOML file, from
-an override or through :func:`dataclasses.replace` is always validated the same
-way. The dataclasses are frozen: they hash (for caching behind sliders) and
+Every field carries its SI unit, its admissible range and, for numbers, its typical range in
+the field's metadata; ``__post_init__`` checks them, so a value set from a TOML file, from an
+override or through :func:`dataclasses.replace` is always validated the same way. A value
+outside its admissible range, or a pair of fields out of order (``wavelength_min <
+wavelength_max``), raises :class:`~ttbis_core.errors.ParameterError`; a valid value outside the
+typical range (the range engineers use) gives one :class:`~ttbis_core.errors.UnusualValueWarning`
+per parameter and value. NumPy scalars are accepted and stored as Python ``int``, ``float``,
+``bool`` and ``str``. The dataclasses are frozen: they hash (for caching behind sliders) and
 pickle (for process pools and clusters).
 """
 
 from __future__ import annotations
 
+import dataclasses
 import math
+import numbers
+import sys
+import warnings
 from dataclasses import MISSING, dataclass, field, fields, is_dataclass
+from pathlib import Path
 
-from .errors import ParameterError
+import numpy as np
+
+from .errors import ParameterError, UnusualValueWarning
 
 # Admissible ranges: name -> (test, text used in error messages)
 _CHECKS = {
@@ -22,6 +33,22 @@ _CHECKS = {
     "count": (lambda v: v >= 1, "an integer >= 1"),
     "any": (lambda v: True, "a finite number"),
 }
+# the same ranges in a few characters, for tables
+_SHORT = {
+    "positive": "> 0",
+    "nonnegative": ">= 0",
+    "ratio": "[0, 1)",
+    "count": ">= 1",
+    "any": "any",
+}
+
+#: integer fields stay below this (the compiled kernels count in 64-bit integers)
+INT_LIMIT = 2**63 - 1
+
+# (qualified field name, value) pairs already warned about as unusual
+_WARNED = set()
+_PACKAGE = str(Path(__file__).parent)
+_HELPERS = (dataclasses.__file__, "<")  # dataclasses and the __init__ it generates
 
 
 def _field(metadata, default):
@@ -31,14 +58,30 @@ def _field(metadata, default):
     return field(default=default, metadata=metadata)
 
 
-def quantity(unit, check="positive", doc="", default=MISSING):
-    """A dataclass field holding a real number with a unit and a range check."""
-    return _field({"unit": unit, "check": check, "doc": doc}, default)
+def quantity(unit, check="positive", doc="", default=MISSING, typical=None):
+    """A dataclass field holding a real number with a unit, a range check and a typical range.
+
+    Parameters
+    ----------
+    unit : str
+        SI unit, ``"-"`` for a dimensionless number.
+    check : str
+        Admissible range: ``positive``, ``nonnegative``, ``ratio`` or ``any``.
+    doc : str
+        What the number is.
+    default : float, optional
+        Makes the field optional (in TOML too).
+    typical : tuple of float, optional
+        ``(low, high)``, the range engineers use; a valid value outside it warns. Zero is
+        always typical where it is admissible (it means none, off or the default).
+    """
+    return _field({"unit": unit, "check": check, "doc": doc, "typical": typical}, default)
 
 
-def integer(check="count", doc=""):
-    """A dataclass field holding an integer."""
-    return field(metadata={"unit": "-", "check": check, "doc": doc, "type": int})
+def integer(check="count", doc="", typical=None):
+    """A dataclass field holding an integer (see :func:`quantity` for ``typical``)."""
+    meta = {"unit": "-", "check": check, "doc": doc, "type": int, "typical": typical}
+    return field(metadata=meta)
 
 
 def flag(doc="", default=MISSING):
@@ -56,42 +99,205 @@ def _unit(meta):
     return "" if meta["unit"] == "-" else f" {meta['unit']}"
 
 
+def show(value, limit=60):
+    """A short one-line ``repr`` of ``value`` for messages.
+
+    Parameters
+    ----------
+    value : object
+        Anything.
+    limit : int
+        Longer texts are cut to this many characters, ending with ``...``.
+
+    Returns
+    -------
+    str
+    """
+    try:
+        text = " ".join(repr(value).split())
+    except Exception:  # e.g. an int too long to print
+        text = f"<{type(value).__name__}>"
+    return text if len(text) <= limit else text[: limit - 3] + "..."
+
+
+def number_text(value):
+    """``5e6``, ``0.01``, ``150``: a number in a few characters."""
+    text = f"{value:g}"
+    return text.replace("e+0", "e").replace("e+", "e").replace("e-0", "e-")
+
+
+def range_text(meta):
+    """The admissible values of a field, in a few characters (for tables)."""
+    if "options" in meta:
+        return " | ".join(meta["options"])
+    if meta.get("type") is bool:
+        return "true | false"
+    text = _SHORT[meta["check"]]
+    return f"integer {text}" if meta.get("type") is int else text
+
+
+def typical_text(meta):
+    """``5e6 to 5e9 N/m (or 0)``: the typical range of a numeric field; empty for others."""
+    typical = meta.get("typical")
+    if typical is None:
+        return ""
+    low, high = (number_text(v) for v in typical)
+    zero = " (or 0)" if typical[0] > 0 and _CHECKS[meta["check"]][0](0) else ""
+    return f"{low} to {high}{_unit(meta)}{zero}"
+
+
+def _option(where, value, options):
+    """``value`` as a ``str`` if it is one of ``options``."""
+    if not isinstance(value, str) or value not in options:
+        raise ParameterError(
+            f"{where} = {show(value)} is not allowed; choose one of {list(options)}"
+        )
+    return str(value)
+
+
+def _boolean(where, value):
+    """``value`` as a ``bool`` (Python or NumPy booleans only)."""
+    if not isinstance(value, (bool, np.bool_)):
+        raise ParameterError(f"{where} = {show(value)} must be true or false")
+    return bool(value)
+
+
+def _as_float(value):
+    """``float(value)``, infinite when it is too large for a float."""
+    try:
+        return float(value)
+    except OverflowError:
+        return math.inf
+
+
+def _out_of_range(where, text, meta):
+    """The error for a number outside its admissible range."""
+    return ParameterError(
+        f"{where} = {text}{_unit(meta)} is out of range: must be {_CHECKS[meta['check']][1]}"
+    )
+
+
+def _integer(where, value, meta):
+    """``value`` as an ``int`` within the field's range."""
+    if not isinstance(value, numbers.Integral):
+        real = _as_float(value)
+        if not math.isfinite(real):
+            raise _out_of_range(where, show(value), meta)
+        if real != int(real):
+            raise ParameterError(f"{where} = {show(value)} must be an integer")
+        value = real
+    number = int(value)
+    if not _CHECKS[meta["check"]][0](number):
+        raise _out_of_range(where, show(number), meta)
+    if number > INT_LIMIT:
+        raise ParameterError(f"{where} = {show(number)} is too large: must be below 2**63")
+    return number
+
+
+def _number(where, value, meta):
+    """``value`` as a ``float`` (or ``int``) within the field's range."""
+    if isinstance(value, (bool, np.bool_)) or not isinstance(value, numbers.Real):
+        raise ParameterError(f"{where} = {show(value)} must be a number ({meta['unit']})")
+    if meta.get("type") is int:
+        return _integer(where, value, meta)
+    number = _as_float(value)
+    if not math.isfinite(number) or not _CHECKS[meta["check"]][0](number):
+        text = repr(number) if math.isfinite(number) else show(value)
+        raise _out_of_range(where, text, meta)
+    return number
+
+
+def _caller_level():
+    """The ``stacklevel`` of the first frame outside ttbis_core and dataclasses."""
+    level, frame = 1, sys._getframe(1)
+    while frame is not None and frame.f_code.co_filename.startswith((_PACKAGE, *_HELPERS)):
+        level, frame = level + 1, frame.f_back
+    return level
+
+
+def _derived():
+    """True when the object is built by ttbis_core itself from already checked values.
+
+    The first frame outside this module and dataclasses is the code that builds the object:
+    :mod:`ttbis_core.cases` (files and overrides) and user code give values to check; any
+    other module of the package builds derived objects (cache keys, placeholders).
+    """
+    frame = sys._getframe(1)
+    while frame is not None:
+        name = frame.f_code.co_filename
+        ours = name.startswith(_PACKAGE)
+        if not name.startswith(_HELPERS) and not (ours and Path(name).name == "params.py"):
+            return ours and Path(name).name != "cases.py"
+        frame = frame.f_back
+    return False
+
+
+def _warn_unusual(where, number, meta):
+    """Warn, once per parameter and value, when ``number`` is outside the typical range."""
+    typical = meta.get("typical")
+    if typical is None or typical[0] <= number <= typical[1] or (where, number) in _WARNED:
+        return
+    if number == 0 and _CHECKS[meta["check"]][0](0):
+        return  # zero means none, off or the default wherever it is admissible
+    if _derived():
+        return
+    _WARNED.add((where, number))
+    what = f" ({meta['doc']})" if meta["doc"] else ""
+    warnings.warn(
+        f"{where} = {number_text(number)}{_unit(meta)} is outside the typical range "
+        f"{typical_text(meta)}{what}; it is used as given, check it",
+        UnusualValueWarning,
+        stacklevel=_caller_level(),
+    )
+
+
+def _checked(obj, f):
+    """The validated (and converted) value of field ``f`` of ``obj``."""
+    value, meta = getattr(obj, f.name), f.metadata
+    where = f"{type(obj).__name__}.{f.name}"
+    if "options" in meta:
+        return _option(where, value, meta["options"])
+    if meta.get("type") is bool:
+        return _boolean(where, value)
+    return _number(where, value, meta)
+
+
+def _check_order(obj, small, large, when_set):
+    """Refuse ``small >= large`` (only when both are set, i.e. > 0, with ``when_set``)."""
+    low, high = getattr(obj, small), getattr(obj, large)
+    if low < high or (when_set and (low == 0 or high == 0)):
+        return
+    unit = _unit(field_info(obj, small))
+    condition = " when both are set (> 0)" if when_set else ""
+    raise ParameterError(
+        f"{type(obj).__name__}: {small} < {large} is required{condition}, "
+        f"got {small} = {low!r}{unit} and {large} = {high!r}{unit}"
+    )
+
+
 def _validate(obj):
-    """Check every field of a parameter dataclass against its metadata."""
+    """Check every field against its metadata and the field order; then warn of unusual values."""
+    numeric = []
     for f in fields(obj):
-        value = getattr(obj, f.name)
-        meta = f.metadata
-        if not meta:
-            continue
-        where = f"{type(obj).__name__}.{f.name}"
-        kind = meta.get("type", float)
-        if "options" in meta:
-            if value not in meta["options"]:
-                raise ParameterError(
-                    f"{where} = {value!r} is not allowed; choose one of {list(meta['options'])}"
-                )
-            continue
-        if kind is bool:
-            if not isinstance(value, bool):
-                raise ParameterError(f"{where} = {value!r} must be true or false")
-            continue
-        if isinstance(value, bool) or not isinstance(value, (int, float)):
-            raise ParameterError(f"{where} = {value!r} must be a number ({meta['unit']})")
-        if kind is int and int(value) != value:
-            raise ParameterError(f"{where} = {value!r} must be an integer")
-        test, text = _CHECKS[meta["check"]]
-        if not math.isfinite(value) or not test(value):
-            raise ParameterError(
-                f"{where} = {value!r}{_unit(meta)} is out of range: must be {text}"
-            )
-        if kind is int:
-            object.__setattr__(obj, f.name, int(value))
-        else:
-            object.__setattr__(obj, f.name, float(value))
+        if f.metadata:
+            value = _checked(obj, f)
+            object.__setattr__(obj, f.name, value)
+            if "typical" in f.metadata:
+                numeric.append((f"{type(obj).__name__}.{f.name}", value, f.metadata))
+    for rule in obj._ORDER:
+        _check_order(obj, *rule)
+    for where, value, meta in numeric:
+        _warn_unusual(where, value, meta)
 
 
 class _Params:
-    """Mixin: validation on construction."""
+    """Mixin: validation on construction.
+
+    ``_ORDER`` lists ``(smaller, larger, when_set)`` field pairs that must be in increasing
+    order (``when_set``: only when both are > 0, for fields where 0 means a default).
+    """
+
+    _ORDER = ()
 
     def __post_init__(self):
         _validate(self)
@@ -101,36 +307,75 @@ class _Params:
 #: how the damping ratio of a beam is spread over its modes (see :mod:`ttbis_core.damping`)
 DAMPING_MODELS = ("constant", "mass", "rayleigh")
 
+# Typical ranges below: the range engineers use for the quantity, wide enough for every value
+# of data/*.toml, the paper's studies (speeds 2-150 m/s, spans 5-150 m, pad and ballast
+# stiffness 0.1-10 times the reference, 1-8 wagons), the validation notebooks and the
+# benchmarks (up to 200 cars and 64 modes per beam).
+_SPAN = (2.0, 200.0)  # m: simply supported railway spans
+_MODES = (1, 200)  # sine modes per beam: 200 resolve the rail between sleepers on 60 m
+_DAMPING = (0.0, 0.1)  # damping ratio: bridges and rails, 0 to 10 %
+_RAYLEIGH = (0.1, 1000.0)  # Hz
+
+
+def _damping_fields():
+    """``damping``, ``damping_model``, ``rayleigh_f1``, ``rayleigh_f2``: the same in every beam."""
+    return {
+        "damping": quantity(
+            "-",
+            "ratio",
+            doc="damping ratio (every mode, mode 1, or at both Rayleigh frequencies)",
+            typical=_DAMPING,
+        ),
+        "damping_model": choice(
+            DAMPING_MODELS,
+            doc="constant: the same ratio in every mode; mass: mass-proportional (the paper's "
+            "2 mu omega w', ratio of mode j = ratio / j^2); rayleigh: the ratio at two "
+            "frequencies",
+            default="constant",
+        ),
+        "rayleigh_f1": quantity(
+            "Hz",
+            "nonnegative",
+            doc="first Rayleigh frequency; 0: the first mode",
+            default=0.0,
+            typical=_RAYLEIGH,
+        ),
+        "rayleigh_f2": quantity(
+            "Hz",
+            "nonnegative",
+            doc="second Rayleigh frequency; 0: the highest mode kept",
+            default=0.0,
+            typical=_RAYLEIGH,
+        ),
+    }
+
+
+_BEAM_DAMPING = _damping_fields()
+_SPAN_DAMPING = _damping_fields()
+
 
 @dataclass(frozen=True, kw_only=True)
 class Beam(_Params):
     """A uniform simply supported Euler-Bernoulli beam (bridge girder or rail)."""
 
-    EI: float = quantity("N m^2", doc="flexural rigidity")
-    mu: float = quantity("kg/m", doc="mass per unit length")
-    damping: float = quantity(
-        "-", "ratio", doc="damping ratio (every mode, mode 1, or at both Rayleigh frequencies)"
-    )
-    damping_model: str = choice(
-        DAMPING_MODELS,
-        doc="constant: the same ratio in every mode; mass: mass-proportional (the paper's "
-        "2 mu omega w', ratio of mode j = ratio / j^2); rayleigh: the ratio at two frequencies",
-        default="constant",
-    )
-    rayleigh_f1: float = quantity(
-        "Hz", "nonnegative", doc="first Rayleigh frequency; 0: the first mode", default=0.0
-    )
-    rayleigh_f2: float = quantity(
-        "Hz", "nonnegative", doc="second Rayleigh frequency; 0: the highest mode kept", default=0.0
-    )
+    _ORDER = (("rayleigh_f1", "rayleigh_f2", True),)
+
+    EI: float = quantity("N m^2", doc="flexural rigidity", typical=(1e6, 1e13))
+    mu: float = quantity("kg/m", doc="mass per unit length", typical=(10.0, 1e5))
+    damping: float = _BEAM_DAMPING["damping"]
+    damping_model: str = _BEAM_DAMPING["damping_model"]
+    rayleigh_f1: float = _BEAM_DAMPING["rayleigh_f1"]
+    rayleigh_f2: float = _BEAM_DAMPING["rayleigh_f2"]
 
 
 @dataclass(frozen=True, kw_only=True)
 class Bridge(_Params):
     """Two bridge beams, one under each rail, of one span."""
 
-    length: float = quantity("m", doc="span L")
-    modes: int = integer(doc="sine modes kept per beam (rails, layers and girders alike)")
+    length: float = quantity("m", doc="span L", typical=_SPAN)
+    modes: int = integer(
+        doc="sine modes kept per beam (rails, layers and girders alike)", typical=_MODES
+    )
     right: Beam = None
     left: Beam = None
 
@@ -139,25 +384,20 @@ class Bridge(_Params):
 class Span(_Params):
     """A single simply supported beam, for the 2-D validation cases."""
 
-    length: float = quantity("m", doc="span L")
-    modes: int = integer(doc="sine modes kept")
-    EI: float = quantity("N m^2", doc="flexural rigidity")
-    mu: float = quantity("kg/m", doc="mass per unit length")
-    damping: float = quantity(
-        "-", "ratio", doc="damping ratio (every mode, mode 1, or at both Rayleigh frequencies)"
-    )
-    damping_model: str = choice(
-        DAMPING_MODELS,
-        doc="constant: the same ratio in every mode; mass: mass-proportional (the paper's "
-        "2 mu omega w', ratio of mode j = ratio / j^2); rayleigh: the ratio at two frequencies",
-        default="constant",
-    )
-    rayleigh_f1: float = quantity(
-        "Hz", "nonnegative", doc="first Rayleigh frequency; 0: the first mode", default=0.0
-    )
-    rayleigh_f2: float = quantity(
-        "Hz", "nonnegative", doc="second Rayleigh frequency; 0: the highest mode kept", default=0.0
-    )
+    _ORDER = (("rayleigh_f1", "rayleigh_f2", True),)
+
+    length: float = quantity("m", doc="span L", typical=_SPAN)
+    modes: int = integer(doc="sine modes kept", typical=_MODES)
+    EI: float = quantity("N m^2", doc="flexural rigidity", typical=(1e7, 1e13))
+    mu: float = quantity("kg/m", doc="mass per unit length", typical=(100.0, 1e5))
+    damping: float = _SPAN_DAMPING["damping"]
+    damping_model: str = _SPAN_DAMPING["damping_model"]
+    rayleigh_f1: float = _SPAN_DAMPING["rayleigh_f1"]
+    rayleigh_f2: float = _SPAN_DAMPING["rayleigh_f2"]
+
+
+_LAYER_K = (5e6, 5e9)  # N/m per rail seat: soft pads (0.1 x reference) to stiff ones (10 x)
+_LAYER_C = (1e3, 1e6)  # N s/m per rail seat
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -169,67 +409,110 @@ class Track(_Params):
     """
 
     rail: Beam = None
-    kp: float = quantity("N/m", doc="rail pad stiffness per rail seat")
-    cp: float = quantity("N s/m", "nonnegative", doc="rail pad damping per rail seat")
-    ms: float = quantity("kg", doc="sleeper mass per rail (half sleeper)")
-    kb: float = quantity("N/m", doc="ballast stiffness per rail seat")
-    cb: float = quantity("N s/m", "nonnegative", doc="ballast damping per rail seat")
-    mba: float = quantity("kg", doc="vibrating ballast mass per rail seat")
-    kf: float = quantity("N/m", doc="subgrade (ballast to bridge) stiffness per rail seat")
-    cf: float = quantity("N s/m", "nonnegative", doc="subgrade damping per rail seat")
-    spacing: float = quantity("m", doc="sleeper spacing")
+    kp: float = quantity("N/m", doc="rail pad stiffness per rail seat", typical=_LAYER_K)
+    cp: float = quantity(
+        "N s/m", "nonnegative", doc="rail pad damping per rail seat", typical=_LAYER_C
+    )
+    ms: float = quantity("kg", doc="sleeper mass per rail (half sleeper)", typical=(30.0, 500.0))
+    kb: float = quantity("N/m", doc="ballast stiffness per rail seat", typical=_LAYER_K)
+    cb: float = quantity(
+        "N s/m", "nonnegative", doc="ballast damping per rail seat", typical=_LAYER_C
+    )
+    mba: float = quantity("kg", doc="vibrating ballast mass per rail seat", typical=(50.0, 5000.0))
+    kf: float = quantity(
+        "N/m", doc="subgrade (ballast to bridge) stiffness per rail seat", typical=_LAYER_K
+    )
+    cf: float = quantity(
+        "N s/m", "nonnegative", doc="subgrade damping per rail seat", typical=_LAYER_C
+    )
+    spacing: float = quantity("m", doc="sleeper spacing", typical=(0.3, 1.2))
 
 
 # --------------------------------------------------------------------------- vehicle
+_INERTIA = (10.0, 1e7)  # kg m^2: wheelset to car body
+_HEIGHT = (0.1, 5.0)  # m above rail
+
+
 @dataclass(frozen=True, kw_only=True)
 class Body(_Params):
     """A rigid body: mass, principal moments of inertia about its centre of gravity."""
 
-    mass: float = quantity("kg")
-    Ix: float = quantity("kg m^2", doc="roll inertia")
-    Iy: float = quantity("kg m^2", "nonnegative", doc="pitch inertia (0 for a wheelset)")
-    Iz: float = quantity("kg m^2", doc="yaw inertia")
-    height: float = quantity("m", "nonnegative", doc="height of the centre of gravity above rail")
+    mass: float = quantity("kg", doc="mass", typical=(100.0, 1.5e5))
+    Ix: float = quantity("kg m^2", doc="roll inertia", typical=_INERTIA)
+    Iy: float = quantity(
+        "kg m^2", "nonnegative", doc="pitch inertia (0 for a wheelset)", typical=_INERTIA
+    )
+    Iz: float = quantity("kg m^2", doc="yaw inertia", typical=_INERTIA)
+    height: float = quantity(
+        "m", "nonnegative", doc="height of the centre of gravity above rail", typical=_HEIGHT
+    )
+
+
+_SUSPENSION_K = (1e4, 1e8)  # N/m per side: air springs to stiff axle-box guides
+_SUSPENSION_C = (1e2, 1e6)  # N s/m per side
 
 
 @dataclass(frozen=True, kw_only=True)
 class Suspension(_Params):
     """One suspension stage, per side: a spring-damper in each of x, y, z."""
 
-    kz: float = quantity("N/m", doc="vertical stiffness per side")
-    cz: float = quantity("N s/m", "nonnegative", doc="vertical damping per side")
-    ky: float = quantity("N/m", doc="lateral stiffness per side")
-    cy: float = quantity("N s/m", "nonnegative", doc="lateral damping per side")
-    kx: float = quantity("N/m", doc="longitudinal stiffness per side")
-    cx: float = quantity("N s/m", "nonnegative", doc="longitudinal damping per side")
-    semi_spacing: float = quantity("m", doc="lateral half distance between the two sides")
-    height: float = quantity("m", "nonnegative", doc="height of the stage above rail")
+    kz: float = quantity("N/m", doc="vertical stiffness per side", typical=_SUSPENSION_K)
+    cz: float = quantity(
+        "N s/m", "nonnegative", doc="vertical damping per side", typical=_SUSPENSION_C
+    )
+    ky: float = quantity("N/m", doc="lateral stiffness per side", typical=_SUSPENSION_K)
+    cy: float = quantity(
+        "N s/m", "nonnegative", doc="lateral damping per side", typical=_SUSPENSION_C
+    )
+    kx: float = quantity("N/m", doc="longitudinal stiffness per side", typical=_SUSPENSION_K)
+    cx: float = quantity(
+        "N s/m", "nonnegative", doc="longitudinal damping per side", typical=_SUSPENSION_C
+    )
+    semi_spacing: float = quantity(
+        "m", doc="lateral half distance between the two sides", typical=(0.3, 1.5)
+    )
+    height: float = quantity(
+        "m", "nonnegative", doc="height of the stage above rail", typical=_HEIGHT
+    )
 
 
 @dataclass(frozen=True, kw_only=True)
 class Car(_Params):
     """A car: car body, two bogies, four wheelsets, two suspension stages."""
 
+    _ORDER = (("axle_semi_spacing", "bogie_semi_spacing", False),)
+
     body: Body = None
     bogie: Body = None
     wheelset: Body = None
     primary: Suspension = None
     secondary: Suspension = None
-    bogie_semi_spacing: float = quantity("m", doc="l_b: car centre to bogie centre")
-    axle_semi_spacing: float = quantity("m", doc="l_w: bogie centre to axle")
-    contact_semi_spacing: float = quantity("m", doc="half distance between wheel-rail contacts")
+    bogie_semi_spacing: float = quantity(
+        "m", doc="l_b: car centre to bogie centre", typical=(2.0, 15.0)
+    )
+    axle_semi_spacing: float = quantity("m", doc="l_w: bogie centre to axle", typical=(0.5, 2.5))
+    contact_semi_spacing: float = quantity(
+        "m", doc="half distance between wheel-rail contacts", typical=(0.4, 1.0)
+    )
 
 
 @dataclass(frozen=True, kw_only=True)
 class Contact(_Params):
     """Wheel-rail contact: linearised Hertz spring vertically, a spring laterally."""
 
-    hertz_G: float = quantity("m/N^(2/3)", doc="Hertz constant G of delta = G P^(2/3)")
-    wheel_radius: float = quantity("m")
-    stiffness: float = quantity(
-        "N/m", "nonnegative", doc="vertical stiffness; 0 means linearised Hertz at the static load"
+    hertz_G: float = quantity(
+        "m/N^(2/3)", doc="Hertz constant G of delta = G P^(2/3)", typical=(1e-8, 2e-7)
     )
-    lateral_stiffness: float = quantity("N/m", doc="lateral wheel-rail restraint per wheel")
+    wheel_radius: float = quantity("m", doc="rolling radius of the wheels", typical=(0.2, 0.7))
+    stiffness: float = quantity(
+        "N/m",
+        "nonnegative",
+        doc="vertical stiffness; 0 means linearised Hertz at the static load",
+        typical=(5e7, 1e11),
+    )
+    lateral_stiffness: float = quantity(
+        "N/m", doc="lateral wheel-rail restraint per wheel", typical=(1e5, 1e9)
+    )
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -237,9 +520,11 @@ class Train(_Params):
     """Identical cars in a row."""
 
     car: Car = None
-    cars: int = integer(doc="number of cars")
+    cars: int = integer(doc="number of cars", typical=(1, 200))
     gap: float = quantity(
-        "m", doc="distance between the last axle of a car and the next car's first"
+        "m",
+        doc="distance between the last axle of a car and the next car's first",
+        typical=(0.5, 20.0),
     )
 
 
@@ -247,41 +532,53 @@ class Train(_Params):
 class Irregularity(_Params):
     """Random vertical track irregularity after the paper's Eq. 14 (one profile per rail)."""
 
-    enabled: bool = flag()
-    seed: int = integer("nonnegative")
-    sigma: float = quantity("m", doc="standard deviation of the profile (sets A_r)")
-    terms: int = integer(doc="number of cosine terms N")
-    wavelength_min: float = quantity("m")
-    wavelength_max: float = quantity("m")
-    ramp: float = quantity("m", "nonnegative", doc="length of the fade-in after x = 0")
+    _ORDER = (("wavelength_min", "wavelength_max", False),)
+
+    enabled: bool = flag(doc="rails have the random irregularity (false: smooth rails)")
+    seed: int = integer("nonnegative", doc="seed of the random phases", typical=(0, math.inf))
+    sigma: float = quantity(
+        "m", doc="standard deviation of the profile (sets A_r)", typical=(1e-5, 2e-2)
+    )
+    terms: int = integer(doc="number of cosine terms N", typical=(10, 5000))
+    wavelength_min: float = quantity("m", doc="shortest wavelength", typical=(0.05, 25.0))
+    wavelength_max: float = quantity("m", doc="longest wavelength", typical=(5.0, 500.0))
+    ramp: float = quantity(
+        "m", "nonnegative", doc="length of the fade-in after x = 0", typical=(0.1, 100.0)
+    )
 
 
 # --------------------------------------------------------------------------- 2-D vehicles
+_VEHICLE_K = (1e4, 1e9)  # N/m
+_VEHICLE_C = (1e2, 1e7)  # N s/m
+
+
 @dataclass(frozen=True, kw_only=True)
 class MovingForce(_Params):
     """A constant vertical force (Fryba's moving load)."""
 
-    force: float = quantity("N")
+    force: float = quantity("N", doc="the moving force", typical=(1e3, 1e7))
 
 
 @dataclass(frozen=True, kw_only=True)
 class SprungMass(_Params):
     """Biggs' one-axle sprung mass: a mass on a spring-damper riding the beam."""
 
-    mass: float = quantity("kg")
-    k: float = quantity("N/m")
-    c: float = quantity("N s/m", "nonnegative")
+    mass: float = quantity("kg", doc="sprung mass M_v", typical=(10.0, 1e6))
+    k: float = quantity("N/m", doc="suspension stiffness", typical=_VEHICLE_K)
+    c: float = quantity("N s/m", "nonnegative", doc="suspension damping", typical=_VEHICLE_C)
 
 
 @dataclass(frozen=True, kw_only=True)
 class RigidBeamVehicle(_Params):
     """Yang & Wu's two-axle suspended rigid beam: bounce and pitch on two suspensions."""
 
-    mass: float = quantity("kg")
-    pitch_inertia: float = quantity("kg m^2")
-    k: float = quantity("N/m", doc="suspension stiffness per axle")
-    c: float = quantity("N s/m", "nonnegative", doc="suspension damping per axle")
-    axle_spacing: float = quantity("m")
+    mass: float = quantity("kg", doc="mass of the rigid beam", typical=(100.0, 2e6))
+    pitch_inertia: float = quantity("kg m^2", doc="pitch inertia", typical=(1e2, 1e9))
+    k: float = quantity("N/m", doc="suspension stiffness per axle", typical=_VEHICLE_K)
+    c: float = quantity(
+        "N s/m", "nonnegative", doc="suspension damping per axle", typical=_VEHICLE_C
+    )
+    axle_spacing: float = quantity("m", doc="distance between the two axles", typical=(1.0, 30.0))
 
 
 # --------------------------------------------------------------------------- scenario
@@ -290,17 +587,19 @@ class Scenario(_Params):
     """Everything one passage needs. Vary it with :func:`ttbis_core.with_overrides`."""
 
     case: str = ""
-    speed: float = quantity("m/s")
-    dt: float = quantity("s")
-    duration: float = quantity("s")
-    method: str = choice(("rk4", "newmark"))
-    output_every: int = integer(doc="store every n-th step in the history")
-    gravity: bool = flag()
+    # speed: crawling runs (static response) to beyond the fastest trains, covering the
+    # moving-force validation up to alpha = 1 (239 m/s)
+    speed: float = quantity("m/s", doc="train speed", typical=(0.01, 250.0))
+    dt: float = quantity("s", doc="time step", typical=(1e-6, 2e-2))
+    duration: float = quantity("s", doc="analysis time", typical=(1e-3, 1e4))
+    method: str = choice(("rk4", "newmark"), doc="time integration")
+    output_every: int = integer(doc="store every n-th step in the history", typical=(1, 1000))
+    gravity: bool = flag(doc="weights of the vehicle act")
     geometric_stiffness: bool = flag(
         doc="add the geometric stiffness of the static preloads (suspension and contact)",
         default=True,
     )
-    with_track: bool = flag()
+    with_track: bool = flag(doc="TTBIS (ballasted track) or TBI (rail fixed to the girders)")
     bridge: Bridge | Span = None
     track: Track | None = None
     vehicle: Train | MovingForce | SprungMass | RigidBeamVehicle = None
