@@ -316,3 +316,21 @@ def test_case_file_by_relative_path_from_another_directory(tmp_path):
     with open(work / "p.csv", newline="", encoding="utf-8") as fh:
         rows = {row["name"]: row for row in csv.DictReader(fh)}
     assert rows["car.body.mass"]["source"] == "published: Wu & Yang 2003"
+
+
+def test_run_peaks_only_and_max_seconds(tmp_path):
+    """``--peaks-only`` prints the peaks without a history; ``--max-seconds`` refuses early."""
+    base = [sys.executable, "-m", "ttbis_core", "run", "--case", "paper", "--set", "duration=0.05"]
+    ok = subprocess.run(base + ["--peaks-only"], capture_output=True, text=True, cwd=tmp_path)
+    assert ok.returncode == 0, ok.stderr
+    assert "car0.bounce" in ok.stdout
+    both = subprocess.run(
+        base + ["--peaks-only", "--out", "x.csv"], capture_output=True, text=True, cwd=tmp_path
+    )
+    assert both.returncode == 2 and "--peaks-only" in both.stderr
+    assert not (tmp_path / "x.csv").exists()
+    slow = subprocess.run(
+        base + ["--max-seconds", "1e-6"], capture_output=True, text=True, cwd=tmp_path
+    )
+    assert slow.returncode == 2
+    assert len(slow.stderr.strip().splitlines()) == 1 and "budget" in slow.stderr

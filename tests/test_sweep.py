@@ -299,6 +299,18 @@ def test_cli_paper(tmp_path):
     ]
 
 
+def test_cli_records_a_point_that_cannot_fit(tmp_path):
+    """duration = 1e9 s would need 4e12 steps: refused before the sweep starts, the rest runs."""
+    out = tmp_path / "big.csv"
+    args = ["sweep", "--case", "moving-force", "--grid", "duration=1,1e9"]
+    done = _cli(*args, "--out", str(out), "--no-progress", cwd=tmp_path)
+    assert done.returncode == 0, done.stderr
+    rows = _store_rows(out)
+    assert [row["status"][:28] for row in rows] == ["ok", "error: duration = 1e+09 s at"]
+    assert rows[0]["peak.bridge.mid"] != "" and rows[1]["peak.bridge.mid"] == ""
+    assert "1 of 2 runs failed" in done.stderr
+
+
 def test_cli_bad_grid_spec(tmp_path):
     done = _cli("sweep", "--case", "moving-force", "--grid", "speed=10:x:10", cwd=tmp_path)
     assert done.returncode != 0

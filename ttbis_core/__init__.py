@@ -26,6 +26,7 @@ from .errors import (
     UnstableTimeStepError,
     UnusualValueWarning,
 )
+from .limits import TooLargeError
 from .model import System, assemble
 from .simulate import Result, simulate
 from .sweep import sweep
@@ -40,6 +41,7 @@ __all__ = [
     "Result",
     "System",
     "TTBISError",
+    "TooLargeError",
     "UnstableTimeStepError",
     "UnusualValueWarning",
     "__version__",

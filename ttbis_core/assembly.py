@@ -17,6 +17,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+from scipy import sparse
 
 RIGID_DOFS = ("bounce", "sway", "roll", "pitch", "yaw")
 WHEELSET_DOFS = ("bounce", "sway", "roll", "yaw")
@@ -40,20 +41,20 @@ class BodyHandle:
         px, py, pz = p
         d = self.dofs
         rows = ([], [], [])
-
-        def put(axis, dof, coef):
+        # u = r + theta x p, with theta = (roll, pitch, yaw)
+        terms = (
+            (0, "pitch", pz),
+            (0, "yaw", -py),
+            (1, "sway", 1.0),
+            (1, "yaw", px),
+            (1, "roll", -pz),
+            (2, "bounce", 1.0),
+            (2, "roll", py),
+            (2, "pitch", -px),
+        )
+        for axis, dof, coef in terms:
             if dof in d and coef != 0.0:
                 rows[axis].append((d[dof], coef))
-
-        # u = r + theta x p, with theta = (roll, pitch, yaw)
-        put(0, "pitch", pz)
-        put(0, "yaw", -py)
-        put(1, "sway", 1.0)
-        put(1, "yaw", px)
-        put(1, "roll", -pz)
-        put(2, "bounce", 1.0)
-        put(2, "roll", py)
-        put(2, "pitch", -px)
         return rows
 
 
@@ -93,6 +94,24 @@ def rotation_hessian(p, e):
     return 0.5 * (np.outer(p, e) + np.outer(e, p)) - (p @ e) * np.eye(3)
 
 
+def point_force_entries(body, p, axis, scale):
+    """Entries ``(row, column, value)`` of ``scale * rotation_hessian(p, e_axis)`` on ``body``.
+
+    They sit on the body's rotation DOFs; a rotation the body does not have is
+    left out.
+    """
+    e = np.zeros(3)
+    e[AXES[axis]] = 1.0
+    H = scale * rotation_hessian(p, e)
+    idx = [body.dofs.get(r) for r in ROTATIONS]
+    return [
+        (di, dj, H[i, j])
+        for i, di in enumerate(idx)
+        for j, dj in enumerate(idx)
+        if di is not None and dj is not None
+    ]
+
+
 def add_point_force_stiffness(K, body, p, axis, scale):
     """Add ``scale * rotation_hessian(p, e_axis)`` on ``body``'s rotation DOFs into ``K``.
 
@@ -100,14 +119,53 @@ def add_point_force_stiffness(K, body, p, axis, scale):
     wheel pressed on a rail with compression ``P0`` (the rail's displacement minus
     the wheel's is the element's elongation, tension ``-P0``), it is ``P0``.
     """
-    e = np.zeros(3)
-    e[AXES[axis]] = 1.0
-    H = scale * rotation_hessian(p, e)
-    idx = [body.dofs.get(r) for r in ROTATIONS]
-    for i, di in enumerate(idx):
-        for j, dj in enumerate(idx):
-            if di is not None and dj is not None:
-                K[di, dj] += H[i, j]
+    for di, dj, value in point_force_entries(body, p, axis, scale):
+        K[di, dj] += value
+
+
+def summed(rows, cols, values, n):
+    """An ``n x n`` CSR matrix from entries, duplicates summed in the order given.
+
+    The sum runs in the order of the entries, as ``K[i, j] += value`` would run
+    on a dense matrix, so the two give the same numbers bit for bit. Entries
+    that sum to exactly zero are dropped.
+
+    Parameters
+    ----------
+    rows, cols : sequence of int
+        Row and column of each entry.
+    values : sequence of float
+        The entries.
+    n : int
+        Size of the matrix.
+
+    Returns
+    -------
+    scipy.sparse.csr_matrix
+        With sorted indices and no explicit zeros.
+    """
+    rows = np.asarray(rows, dtype=np.int64)
+    cols = np.asarray(cols, dtype=np.int64)
+    keys, where = np.unique(rows * n + cols, return_inverse=True)
+    data = np.zeros(keys.size)
+    np.add.at(data, where, np.asarray(values, dtype=float))
+    keep = data != 0.0
+    keys, data = keys[keep], data[keep]
+    indptr = np.zeros(n + 1, dtype=np.int64)
+    np.cumsum(np.bincount(keys // n, minlength=n), out=indptr[1:])
+    return sparse.csr_matrix((data, keys % n, indptr), shape=(n, n))
+
+
+def outer_entries(items):
+    """Entries of ``sum value a a^T`` over ``(a, value)`` items, in the order of the items."""
+    rows, cols, values = [], [], []
+    for a, value in items:
+        for di, ci in a:
+            for dj, cj in a:
+                rows.append(di)
+                cols.append(dj)
+                values.append(value * (ci * cj))
+    return rows, cols, values
 
 
 class Assembler:
@@ -211,25 +269,33 @@ class Assembler:
     def size(self):
         return len(self.names)
 
-    def _matrix(self, items):
-        n = self.size
-        out = np.zeros((n, n))
-        for a, value in items:
-            idx = np.array([dof for dof, _ in a], dtype=int)
-            vec = np.array([coef for _, coef in a])
-            out[np.ix_(idx, idx)] += value * np.outer(vec, vec)
-        return out
+    def _matrix(self, items, sparse_format):
+        matrix = summed(*outer_entries(items), self.size)
+        return matrix if sparse_format else matrix.toarray()
 
-    def stiffness(self):
-        """Assembled constant stiffness matrix (symmetric)."""
-        return self._matrix(self._k)
+    def stiffness(self, sparse=False):
+        """Assembled constant stiffness matrix (symmetric), dense or as CSR with ``sparse``."""
+        return self._matrix(self._k, sparse)
 
-    def damping(self):
-        """Assembled constant damping matrix (symmetric)."""
-        return self._matrix(self._c)
+    def damping(self, sparse=False):
+        """Assembled constant damping matrix (symmetric), dense or as CSR with ``sparse``."""
+        return self._matrix(self._c, sparse)
 
-    def geometric_stiffness(self, tension):
-        """Geometric stiffness of the elements' static forces, as a dense matrix.
+    def geometric_entries(self, tension):
+        """Entries ``(rows, cols, values)`` of :meth:`geometric_stiffness`, in element order."""
+        rows, cols, values = [], [], []
+        for element in self._elements:
+            N = tension(element)
+            if N != 0.0:
+                for body, p, axis, sign in element.ends:
+                    for i, j, value in point_force_entries(body, p, axis, N * sign):
+                        rows.append(i)
+                        cols.append(j)
+                        values.append(value)
+        return rows, cols, values
+
+    def geometric_stiffness(self, tension, sparse=False):
+        """Geometric stiffness of the elements' static forces, dense or as CSR with ``sparse``.
 
         An element carrying a static tension ``N`` (``tension(element)``, N; negative
         in compression) whose end is a point ``p`` of a rigid body stores
@@ -241,13 +307,8 @@ class Assembler:
         whose centre of gravity is a height ``h`` above vertical springs that
         carry its weight ``W`` thus loses ``W h`` of roll and pitch stiffness.
         """
-        K = np.zeros((self.size, self.size))
-        for element in self._elements:
-            N = tension(element)
-            if N != 0.0:
-                for body, p, axis, sign in element.ends:
-                    add_point_force_stiffness(K, body, p, axis, N * sign)
-        return K
+        matrix = summed(*self.geometric_entries(tension), self.size)
+        return matrix if sparse else matrix.toarray()
 
     @property
     def elements(self):

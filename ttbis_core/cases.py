@@ -5,14 +5,15 @@ A TOML leaf is either a plain value (strings, booleans) or a table
 field expects and every number must say where it comes from (``paper``,
 ``published: ...`` or ``reconstructed: ...``). A table may instead name another
 file with ``file = "name.toml"``, looked for next to the file that names it and then
-in the built-in data directory (``data/``, or ``$TTBIS_DATA``). Tables whose type is not
-fixed by their place say it with ``kind``.
+in the built-in data directory (:data:`DATA_DIR`: ``$TTBIS_DATA``, else the package's own
+``data``). Tables whose type is not fixed by their place say it with ``kind``.
 """
 
 from __future__ import annotations
 
 import difflib
 import hashlib
+import importlib.resources
 import os
 import re
 import tomllib
@@ -42,7 +43,23 @@ from .params import (
     typical_text,
 )
 
-DATA_DIR = Path(os.environ.get("TTBIS_DATA", Path(__file__).resolve().parent.parent / "data"))
+
+def _data_dir():
+    """The directory of the built-in parameter files.
+
+    ``$TTBIS_DATA`` when set; else the ``data`` folder an installed package carries
+    (``ttbis_core/data/``, read through :mod:`importlib.resources`); else, in a source
+    checkout or an editable install, the repository's top-level ``data/``.
+    """
+    if os.environ.get("TTBIS_DATA"):
+        return Path(os.environ["TTBIS_DATA"])
+    packaged = importlib.resources.files(__package__) / "data"
+    if isinstance(packaged, Path) and packaged.is_dir():
+        return packaged
+    return Path(__file__).resolve().parent.parent / "data"
+
+
+DATA_DIR = _data_dir()
 
 CASES = {
     "paper": "paper.toml",

@@ -116,7 +116,9 @@ def _run(args):
     from .simulate import simulate
 
     scenario, _ = _scenario(args)
-    res = simulate(scenario)
+    if args.peaks_only and args.out:
+        raise TTBISError("--out writes the history, which --peaks-only does not keep")
+    res = simulate(scenario, history=not args.peaks_only, max_seconds=args.max_seconds)
     if args.out:
         res.frame.to_csv(args.out, index_label="time")
     print(res.peaks().to_string(float_format=lambda v: f"{v:.6e}"))
@@ -192,7 +194,7 @@ def _sweep(args):
 def _figures(args):
     from .figures import regenerate
 
-    regenerate()
+    regenerate(out=args.out)
     return 0
 
 
@@ -208,6 +210,22 @@ def _case_options(parser, out_help):
         help=f"override a parameter (repeatable; {PARAMS_HINT})",
     )
     parser.add_argument("--out", help=out_help)
+
+
+def _run_options(parser):
+    """``--peaks-only`` and ``--max-seconds`` of ``run`` (see :mod:`ttbis_core.limits`)."""
+    parser.add_argument(
+        "--peaks-only",
+        action="store_true",
+        help="keep the peaks only, no history (for long runs; --out is then refused)",
+    )
+    parser.add_argument(
+        "--max-seconds",
+        type=float,
+        default=None,
+        metavar="S",
+        help="refuse a run estimated to take longer (default 600 s, or TTBIS_MAX_SECONDS)",
+    )
 
 
 def build_parser():
@@ -228,7 +246,10 @@ def build_parser():
         sp = sub.add_parser(name, help=help_, description=help_, epilog=epilog)
         _case_options(sp, out_help or "CSV file to write")
         sp.set_defaults(func=func)
+        if name == "run":
+            _run_options(sp)
     sp = sub.add_parser("figures", help="run every notebook headless and rewrite figures/")
+    sp.add_argument("--out", default="figures", help="folder to write to (default: ./figures)")
     sp.set_defaults(func=_figures)
     add_sweep_parser(sub).set_defaults(func=_sweep)
     return p

@@ -77,21 +77,56 @@ def _cosine_sum(x, w, amp, phi, r, dr):
         dr[j] = d
 
 
+#: the rotation that advances a term by one grid step restarts from exact values this often
+RESTART = 4096
+#: terms advanced together over the grid (their rotation state stays in the L1 cache)
+TERM_BLOCK = 64
+#: grid samples evaluated at a time: bounds the temporaries of a long grid (a multiple of RESTART)
+CHUNK = 64 * RESTART
+
+
 @njit(cache=True)
-def _cosine_sum_uniform(x0, dx, w, amp, phi, r, dr):
-    """:func:`_cosine_sum` on ``x = x0 + j dx``, advancing each term by a complex rotation."""
+def _cosine_sum_uniform(x0, dx, j0, w, amp, phi, r, dr):
+    """:func:`_cosine_sum` on ``x = x0 + j dx`` for ``j = j0, j0 + 1, ...``, by rotations.
+
+    Each term is advanced from one sample to the next by a complex rotation and
+    restarted from exact values every :data:`RESTART` samples (no drift); ``j0``
+    must be a multiple of :data:`RESTART`. The terms are taken in blocks of
+    :data:`TERM_BLOCK`, each block swept over the samples, and every sample adds
+    its terms in order, so the sums do not depend on the blocking nor on ``j0``.
+    """
     r[:] = 0.0
     dr[:] = 0.0
-    for k in range(w.size):
-        c, s = math.cos(w[k] * x0 - phi[k]), math.sin(w[k] * x0 - phi[k])
-        cs, sn = math.cos(w[k] * dx), math.sin(w[k] * dx)
-        for j in range(r.size):
-            r[j] += amp[k] * c
-            dr[j] -= amp[k] * w[k] * s
-            c, s = c * cs - s * sn, s * cs + c * sn
-            if j % 4096 == 4095:  # restart from exact values: no drift of the rotation
-                arg = w[k] * (x0 + (j + 1) * dx) - phi[k]
-                c, s = math.cos(arg), math.sin(arg)
+    c = np.empty(TERM_BLOCK)
+    s = np.empty(TERM_BLOCK)
+    cs = np.empty(TERM_BLOCK)
+    sn = np.empty(TERM_BLOCK)
+    aw = np.empty(TERM_BLOCK)
+    start = x0 + j0 * dx
+    for k0 in range(0, w.size, TERM_BLOCK):
+        m = min(TERM_BLOCK, w.size - k0)
+        for i in range(m):
+            k = k0 + i
+            c[i], s[i] = math.cos(w[k] * start - phi[k]), math.sin(w[k] * start - phi[k])
+            cs[i], sn[i] = math.cos(w[k] * dx), math.sin(w[k] * dx)
+            aw[i] = amp[k] * w[k]
+        for jj in range(r.size):
+            acc = r[jj]
+            dacc = dr[jj]
+            for i in range(m):
+                acc += amp[k0 + i] * c[i]
+                dacc -= aw[i] * s[i]
+                ci = c[i]
+                c[i] = ci * cs[i] - s[i] * sn[i]
+                s[i] = s[i] * cs[i] + ci * sn[i]
+            r[jj] = acc
+            dr[jj] = dacc
+            j = j0 + jj
+            if j % RESTART == RESTART - 1:  # restart from exact values: no drift of the rotation
+                xr = x0 + (j + 1) * dx
+                for i in range(m):
+                    arg = w[k0 + i] * xr - phi[k0 + i]
+                    c[i], s[i] = math.cos(arg), math.sin(arg)
 
 
 def profile(irr, x, uniform=None):
@@ -100,40 +135,90 @@ def profile(irr, x, uniform=None):
     ``uniform=(x0, dx)`` says that ``x = x0 + dx * arange(n)`` (faster evaluation).
     """
     x = np.ascontiguousarray(x, dtype=float)
-    w, _ = wavenumbers(irr)
-    amp = amplitudes(irr)
-    win, dwin = _window(x, irr.ramp)
     r = np.empty((2, x.size))
     dr = np.empty((2, x.size))
-    for side, phi in enumerate(phases(irr)):
-        raw = np.empty(x.size)
-        slope = np.empty(x.size)
+    _evaluate(irr, _terms(irr), x, (uniform, 0), r, dr)
+    return r, dr
+
+
+def _terms(irr):
+    """Wavenumbers, amplitudes and the phases of both rails."""
+    return wavenumbers(irr)[0], amplitudes(irr), phases(irr)
+
+
+def _evaluate(irr, terms, x, where, r, dr):
+    """Fill ``r`` and ``dr`` (shape (2, len(x))) with the profiles at ``x``.
+
+    ``where = (uniform, j0)``: ``uniform = (x0, dx)`` when ``x[i] = x0 + (j0 + i) dx``,
+    else None.
+    """
+    w, amp, phi = terms
+    (uniform, j0) = where
+    win, dwin = _window(x, irr.ramp)
+    raw = np.empty(x.size)
+    slope = np.empty(x.size)
+    for side in range(2):
         if uniform is None:
-            _cosine_sum(x, w, amp, phi, raw, slope)
+            _cosine_sum(x, w, amp, phi[side], raw, slope)
         else:
-            _cosine_sum_uniform(uniform[0], uniform[1], w, amp, phi, raw, slope)
+            _cosine_sum_uniform(uniform[0], uniform[1], j0, w, amp, phi[side], raw, slope)
         r[side] = win * raw
         dr[side] = win * slope + dwin * raw
+
+
+def uniform_profile(irr, start, dx, n):
+    """:func:`profile` on ``x = start + dx * arange(n)``, :data:`CHUNK` samples at a time.
+
+    Only the results take memory in proportion to ``n`` (32 bytes a sample); the
+    work is ``2 n`` times the number of terms.
+    """
+    terms = _terms(irr)
+    r = np.empty((2, n))
+    dr = np.empty((2, n))
+    for j0 in range(0, n, CHUNK):
+        j1 = min(n, j0 + CHUNK)
+        x = start + dx * np.arange(j0, j1, dtype=float)
+        _evaluate(irr, terms, x, ((start, dx), j0), r[:, j0:j1], dr[:, j0:j1])
     return r, dr
 
 
 _GRIDS = {}
 
 
+def _grid_plan(irr, start, blocks):
+    """``(blocks, dx, samples)`` of the grid :func:`_grid` would compute, or None if cached."""
+    cached = _GRIDS.get((irr, start))
+    if cached is not None and cached[0] >= blocks:
+        return None
+    blocks = max(blocks, 2 * cached[0] if cached else blocks)
+    dx = irr.wavelength_min * GRID_FRACTION
+    return blocks, dx, int(np.ceil(blocks * GRID_BLOCK / dx)) + 1
+
+
 def _grid(irr, start, blocks):
     """The sampled profiles from ``start`` over at least ``blocks`` blocks (grown as needed)."""
-    cached = _GRIDS.get((irr, start))
-    if cached is None or cached[0] < blocks:
+    plan = _grid_plan(irr, start, blocks)
+    if plan is not None:
         if len(_GRIDS) > 16:
             _GRIDS.clear()
-        blocks = max(blocks, 2 * cached[0] if cached else blocks)
-        dx = irr.wavelength_min * GRID_FRACTION
-        n = int(np.ceil(blocks * GRID_BLOCK / dx)) + 1
-        r, dr = profile(irr, start + dx * np.arange(n), uniform=(start, dx))
+        blocks, dx, n = plan
+        r, dr = uniform_profile(irr, start, dx, n)
         r.setflags(write=False)
         dr.setflags(write=False)
-        _GRIDS[(irr, start)] = cached = (blocks, dx, r, dr)
-    return cached[1:]
+        _GRIDS[(irr, start)] = (blocks, dx, r, dr)
+    return _GRIDS[(irr, start)][1:]
+
+
+def _extent(x_min, x_max):
+    """Start and number of blocks of the grid covering ``[x_min, x_max]``."""
+    start = GRID_BLOCK * np.floor(x_min / GRID_BLOCK)
+    return float(start), int(np.ceil((x_max - start) / GRID_BLOCK)) + 1
+
+
+def new_samples(irr, x_min, x_max):
+    """Grid samples :func:`sampled` would have to compute for ``[x_min, x_max]`` (0 if cached)."""
+    plan = _grid_plan(irr, *_extent(x_min, x_max))
+    return 0 if plan is None else plan[2]
 
 
 def sampled(irr, x_min, x_max):
@@ -141,7 +226,6 @@ def sampled(irr, x_min, x_max):
 
     Returns ``(x0, dx, r, dr)`` with ``r`` and ``dr`` of shape (2, n).
     """
-    start = GRID_BLOCK * np.floor(x_min / GRID_BLOCK)
-    blocks = int(np.ceil((x_max - start) / GRID_BLOCK)) + 1
-    dx, r, dr = _grid(irr, float(start), blocks)
-    return float(start), dx, r, dr
+    start, blocks = _extent(x_min, x_max)
+    dx, r, dr = _grid(irr, start, blocks)
+    return start, dx, r, dr

@@ -14,16 +14,20 @@ initial state is zero.
 
 from __future__ import annotations
 
+import contextlib
+import time
 from dataclasses import replace
-from functools import lru_cache
+from functools import cached_property, lru_cache
 
 import numpy as np
 from scipy import linalg, sparse
+from scipy.sparse import csgraph
+from scipy.sparse import linalg as splinalg
 from threadpoolctl import ThreadpoolController
 
 from . import irregularity as irr_mod
 from . import kernel
-from .assembly import Assembler, add_point_force_stiffness
+from .assembly import Assembler, outer_entries, point_force_entries, summed
 from .structure import add_structure
 from .vehicles import add_vehicle, train_length
 
@@ -48,32 +52,42 @@ def hertz_stiffness(load, contact):
 
 
 class System:
-    """One scenario, assembled. Build it with :func:`assemble`."""
+    """One scenario, assembled. Build it with :func:`assemble`.
+
+    The constant matrices are kept sparse (CSR): ``K`` (elastic plus geometric),
+    ``C`` and ``K_geometric_sparse``. Every car couples to the others only
+    through the structure, so assembly, statics and the stability limit grow in
+    proportion to the number of cars. Their dense forms :attr:`K0`, :attr:`C0`
+    and :attr:`K_geometric` are built on first use. ``setup_times`` holds the
+    seconds each stage of the set-up took.
+    """
 
     def __init__(self, scenario):
         self.scenario = scenario
-        asm = Assembler()
-        g = GRAVITY
-        self.structure = add_structure(asm, scenario)
-        self.n_structure = asm.size
-        self.contacts = add_vehicle(asm, scenario, g)
-        self.names = list(asm.names)
-        self.mass = np.array(asm.mass)
-        self.K0 = asm.stiffness()
-        self.C0 = asm.damping()
-        weight = np.array(asm.gravity)
-        self._attach_contacts()
-        self.q_static = self._statics(weight)
-        if not scenario.gravity:
-            weight[:] = 0.0
-            self.q_static[:] = 0.0
-            for c in self.contacts:
-                if not c.fixed_force:
-                    c.preload = 0.0
-        self.f0 = weight - self.K0 @ self.q_static
-        self.K_geometric = self._geometric_stiffness(asm)
-        self.K0 = self.K0 + self.K_geometric
-        self._pack()
+        self.setup_times = {}
+        with self._timed("assembly"):
+            asm = Assembler()
+            self.structure = add_structure(asm, scenario)
+            self.n_structure = asm.size
+            self.contacts = add_vehicle(asm, scenario, GRAVITY)
+            self.names = list(asm.names)
+            self.mass = np.array(asm.mass)
+            elastic = asm.stiffness(sparse=True)
+            self.C = asm.damping(sparse=True)
+            weight = np.array(asm.gravity)
+            self._attach_contacts()
+        with self._timed("statics"):
+            self._equilibrium(elastic, weight)
+            self.K_geometric_sparse = self._geometric_stiffness(asm)
+            self.K = _without_zeros(elastic + self.K_geometric_sparse)
+        with self._timed("packing"):
+            self._pack()
+
+    @contextlib.contextmanager
+    def _timed(self, stage):
+        start = time.perf_counter()
+        yield
+        self.setup_times[stage] = time.perf_counter() - start
 
     # ------------------------------------------------------------------ set-up
     @property
@@ -91,33 +105,60 @@ class System:
         """End time of the passage (s)."""
         return self.scenario.duration
 
+    @cached_property
+    def K0(self):
+        """Constant stiffness (elastic plus geometric), dense (built on first use)."""
+        return self.K.toarray()
+
+    @cached_property
+    def C0(self):
+        """Constant damping, dense (built on first use)."""
+        return self.C.toarray()
+
+    @cached_property
+    def K_geometric(self):
+        """Geometric stiffness of the static preloads, dense (built on first use)."""
+        return self.K_geometric_sparse.toarray()
+
     def _attach_contacts(self):
         for c in self.contacts:
             beam = self.structure.contact[c.side]
             c.extra["beam"] = beam
 
-    def _statics(self, weight):
-        """Vehicle equilibrium under gravity on rigid track; sets contact preloads and Hertz k."""
-        n = self.n
+    def _equilibrium(self, elastic, weight):
+        """Static solution, contact preloads and the static load ``f0``."""
+        self.q_static = self._statics(elastic, weight)
+        if not self.scenario.gravity:
+            weight[:] = 0.0
+            self.q_static[:] = 0.0
+            for c in self.contacts:
+                if not c.fixed_force:
+                    c.preload = 0.0
+        if self.n <= DENSE_STATICS:
+            self.f0 = weight - elastic.toarray() @ self.q_static
+        else:
+            self.f0 = weight - elastic @ self.q_static
+
+    def _statics(self, K, weight):
+        """Vehicle equilibrium under gravity on rigid track; sets contact preloads and Hertz k.
+
+        On rigid track the vehicle DOFs do not couple to the structure, and the cars
+        not to each other: the vehicle block is solved alone (:meth:`_vehicle_solve`).
+        """
+        n, ns = self.n, self.n_structure
         q = np.zeros(n)
-        vehicle = np.arange(self.n_structure, n)
-        if vehicle.size == 0:
+        if n == ns:
             return q
         hertz = self.scenario.contact is not None and self.scenario.contact.stiffness == 0
         if hertz:
             for c in self.contacts:
                 c.k = hertz_stiffness(1.0e5, self.scenario.contact)
+        vehicle = K[ns:, ns:]
         for _ in range(10):
-            K = self.K0.copy()
-            for c in self.contacts:
-                a = self._vector(c)
-                K += c.k * np.outer(a, a)
-            Kvv = K[np.ix_(vehicle, vehicle)]
-            with one_blas_thread():
-                q[vehicle] = linalg.solve(Kvv, weight[vehicle], assume_a="sym")
+            q[ns:] = self._vehicle_solve(vehicle, weight[ns:])
             change = 0.0
             for c in self.contacts:
-                c.preload = c.k * (self._vector(c) @ q)
+                c.preload = c.k * _dot(c.e, q)
                 if hertz:
                     k_new = hertz_stiffness(c.preload, self.scenario.contact)
                     change = max(change, abs(k_new / c.k - 1.0))
@@ -125,6 +166,26 @@ class System:
             if change < 1e-12:
                 break
         return q
+
+    def _vehicle_solve(self, vehicle, weight):
+        """Vehicle displacements under ``weight`` with the wheels on springs to rigid ground.
+
+        Solves ``(K_vv + sum_c k_c e_c e_c^T) q = w``: densely (LAPACK's symmetric
+        solver) up to :data:`DENSE_STATICS` DOFs, else by a sparse LU whose cost
+        grows with the number of cars.
+        """
+        ns = self.n_structure
+        if self.n <= DENSE_STATICS:
+            Kvv = vehicle.toarray()
+            for c in self.contacts:
+                idx = [d - ns for d, _ in c.e]
+                vec = np.array([coef for _, coef in c.e])
+                Kvv[np.ix_(idx, idx)] += c.k * np.outer(vec, vec)
+            with one_blas_thread():
+                return linalg.solve(Kvv, weight, assume_a="sym")
+        springs = [([(d - ns, coef) for d, coef in c.e], c.k) for c in self.contacts]
+        Kvv = vehicle + summed(*outer_entries(springs), vehicle.shape[0])
+        return splinalg.splu(Kvv.tocsc()).solve(weight)
 
     def _geometric_stiffness(self, asm):
         """Geometric stiffness of the static preloads (suspension elements and contacts).
@@ -134,24 +195,21 @@ class System:
         printed equations do. The matrix is constant: the static forces are.
         """
         if not self.scenario.geometric_stiffness:
-            return np.zeros((self.n, self.n))
+            return sparse.csr_matrix((self.n, self.n))
         q = self.q_static
-        K = asm.geometric_stiffness(lambda element: element.k * element.elongation(q))
+        rows, cols, values = asm.geometric_entries(lambda el: el.k * el.elongation(q))
         for c in self.contacts:
             if c.body is not None and c.preload:
-                add_point_force_stiffness(K, c.body, c.point, "z", c.preload)
-        return K
-
-    def _vector(self, c):
-        a = np.zeros(self.n)
-        for dof, coef in c.e:
-            a[dof] += coef
-        return a
+                for i, j, value in point_force_entries(c.body, c.point, "z", c.preload):
+                    rows.append(i)
+                    cols.append(j)
+                    values.append(value)
+        return summed(rows, cols, values, self.n)
 
     def _pack(self):
         """Arrays for the compiled kernels."""
         sc = self.scenario
-        KC = sparse.csr_matrix(np.hstack([self.K0, self.C0]))
+        KC = _without_zeros(sparse.hstack([self.K, self.C], format="csr"))
         self._sys = (
             1.0 / self.mass,
             self.f0,
@@ -160,7 +218,6 @@ class System:
             KC.indptr.astype(np.int64),
             float(sc.speed),
         )
-        self._dense = (self.K0, self.C0, self.f0, float(sc.speed))
         cs = self.contacts
         e_ptr = np.cumsum([0] + [len(c.e) for c in cs]).astype(np.int64)
         e_dof = np.array([d for c in cs for d, _ in c.e], dtype=np.int64)
@@ -184,6 +241,11 @@ class System:
         self._prof = self._profile_arrays(has_profile)
         self._probes, self.channels = self._probe_arrays()
 
+    @cached_property
+    def _dense(self):
+        """Dense constant matrices for :meth:`matrices` and Newmark (built on first use)."""
+        return (self.K0, self.C0, self.f0, float(self.scenario.speed))
+
     def _twins(self):
         """For each contact, an earlier one at the same place on an identical beam, else -1."""
         first, twins = {}, []
@@ -198,9 +260,7 @@ class System:
         if not on:
             empty = np.zeros((2, 2))
             return (False, 0.0, 1.0, empty, empty)
-        x0 = [c.x0 for c in self.contacts]
-        x_lo = min(x0) - 1.0
-        x_hi = max(x0) + sc.speed * sc.duration + 1.0
+        x_lo, x_hi = profile_extent(sc, [c.x0 for c in self.contacts])
         start, dx, r, dr = irr_mod.sampled(sc.irregularity, x_lo, x_hi)
         return (True, start, dx, r, dr)
 
@@ -253,6 +313,45 @@ class System:
         """Dense ``K(t)``, ``C(t)`` and load ``f(t)`` with the contacts where they are at ``t``."""
         geo = self._geometry_buffers()
         return kernel.linearization(float(t), self.n, self._dense, self._contacts, self._prof, geo)
+
+    def sparse_matrices(self, t=0.0):
+        """Sparse ``K(t)`` and ``C(t)`` (CSR): the matrices of :meth:`matrices`, without the load.
+
+        Each contact adds ``k a a^T + c a b^T`` to the stiffness and ``c a a^T`` to the
+        damping, ``a`` mapping the DOFs to its compression (the wheel's ``e`` less the
+        mode shapes of the beam under it) and ``b`` the rate of the mode shapes the
+        moving contact sees, as in :func:`ttbis_core.kernel.linearization`. With the
+        contacts' vectors as the columns of sparse ``A`` and ``B`` that is
+        ``K + A diag(k) A^T + A diag(c) B^T``: sparse products, whose cost grows with
+        the number of cars.
+        """
+        geo = self._geometry_buffers()
+        kernel.geometry(float(t), float(self.scenario.speed), self._contacts, self._prof, geo)
+        A, B = self._contact_vectors(geo)
+        k = sparse.diags(np.array([c.k for c in self.contacts], dtype=float))
+        c = sparse.diags(np.array([c.c for c in self.contacts], dtype=float))
+        K = _without_zeros(self.K + A @ k @ A.T + A @ c @ B.T)
+        C = _without_zeros(self.C + A @ c @ A.T)
+        return K, C
+
+    def _contact_vectors(self, geo):
+        """The contacts' ``a`` and ``b`` (see :meth:`sparse_matrices`) as sparse columns."""
+        on, phi, dphi, _ = geo
+        speed = float(self.scenario.speed)
+        a_terms, b_terms = ([], [], []), ([], [], [])
+        for i, c in enumerate(self.contacts):
+            for dof, coef in c.e:
+                _append(a_terms, dof, i, coef)
+            if on[i]:
+                start = c.extra["beam"].start
+                for m in range(c.extra["beam"].modes):
+                    _append(a_terms, start + m, i, -phi[i, m])
+                    _append(b_terms, start + m, i, -speed * dphi[i, m])
+        shape = (self.n, len(self.contacts))
+        return tuple(
+            sparse.csr_matrix((values, (rows, cols)), shape=shape)
+            for rows, cols, values in (a_terms, b_terms)
+        )
 
     def state_matrix(self, t=0.0):
         """The first-order state matrix ``A(t)`` of ``dX/dt = A X + b``."""
@@ -317,10 +416,13 @@ class System:
         eigenvalue has ``|lambda| <= max(omega_max, gamma_max)``, where
         ``omega_max^2`` and ``gamma_max`` are the largest eigenvalues of
         ``M^-1/2 K M^-1/2`` and ``M^-1/2 C M^-1/2``; RK4's stability region
-        contains the left half-disk of radius :data:`RK4_DISK`.
+        contains the left half-disk of radius :data:`RK4_DISK`. The two
+        eigenvalues come from the sparse matrices, block by independent block
+        (:func:`top_eigenvalue`): exact, as the dense check of the whole system
+        would give them.
         """
         with one_blas_thread():
-            top = self._extreme_eigenvalues(1.0 / np.sqrt(self.mass))
+            top = self._extreme_eigenvalues(sparse.diags(1.0 / np.sqrt(self.mass)))
         highest = float(max(top))
         return highest, RK4_DISK / highest, None
 
@@ -328,10 +430,9 @@ class System:
         """sqrt of the top eigenvalue of ``s K s`` and the top eigenvalue of ``s C s``, per time."""
         top = []
         for t in self.sample_times():
-            K, C, _ = self.matrices(t)
-            for mat, root in ((K, True), (C, False)):
-                lam = linalg.eigvalsh(s[:, None] * mat * s[None, :], driver="ev")[-1]
-                top.append(np.sqrt(max(lam, 0.0)) if root else lam)
+            K, C = self.sparse_matrices(t)
+            top.append(np.sqrt(max(top_eigenvalue(s @ K @ s), 0.0)))
+            top.append(top_eigenvalue(s @ C @ s))
         return top
 
     @property
@@ -358,8 +459,115 @@ class System:
 _STABILITY = {}
 #: systems up to this many states get the exact eigenvalue check
 EXACT_STATES = 300
+#: systems up to this many DOFs (18 cars) get dense statics (LAPACK, as the results published
+#: with the package were computed), larger ones a sparse solve
+DENSE_STATICS = 600
 #: radius of the largest left half-disk inside RK4's stability region (at 123 degrees)
 RK4_DISK = 2.615
+#: independent blocks up to this size get dense eigenvalues, larger ones Lanczos and a proof
+DENSE_BLOCK = 800
+#: relative margins tried, in turn, above a Lanczos estimate of the top eigenvalue
+CERTIFY_MARGINS = (1e-10, 1e-7, 1e-4)
+
+
+def _without_zeros(matrix):
+    """``matrix`` as CSR without explicit zeros, indices sorted."""
+    matrix = sparse.csr_matrix(matrix)
+    matrix.eliminate_zeros()
+    matrix.sort_indices()
+    return matrix
+
+
+def _dot(entries, q):
+    """``sum(coef * q[dof])`` over sparse ``(dof, coef)`` entries."""
+    return sum(coef * q[dof] for dof, coef in entries)
+
+
+def _append(terms, row, col, value):
+    """Append one entry to ``terms = (rows, cols, values)``."""
+    terms[0].append(row)
+    terms[1].append(col)
+    terms[2].append(value)
+
+
+def profile_extent(scenario, x0):
+    """Stretch of track ``(x_min, x_max)`` that wheels starting at ``x0`` cover in a run."""
+    return min(x0) - 1.0, max(x0) + scenario.speed * scenario.duration + 1.0
+
+
+def top_eigenvalue(A):
+    """Largest eigenvalue of the symmetric sparse matrix ``A``, block by independent block.
+
+    The DOFs split into groups that ``A`` does not couple (the connected components
+    of its graph: each car off the bridge is one); the eigenvalues of ``A`` are
+    those of the groups' blocks. Blocks of equal size are solved together by
+    dense LAPACK; a block larger than :data:`DENSE_BLOCK` by
+    :func:`certified_top_eigenvalue`. The cost grows with the number of blocks.
+    """
+    A = sparse.csr_matrix(A)
+    count, labels = csgraph.connected_components(A, directed=False)
+    sizes = np.bincount(labels, minlength=count)
+    top = -np.inf
+    for size in np.unique(sizes):
+        members = np.flatnonzero(sizes == size)
+        if size > DENSE_BLOCK:
+            for m in members:
+                block = A[labels == m][:, labels == m]
+                top = max(top, certified_top_eigenvalue(block))
+        else:
+            top = max(top, _top_of_equal_blocks(A, labels, members, size))
+    return float(top)
+
+
+def _top_of_equal_blocks(A, labels, members, size):
+    """Largest eigenvalue of the blocks of ``A`` on the groups ``members``, all of ``size``."""
+    slot = np.full(labels.max() + 1, -1)
+    slot[members] = np.arange(members.size)
+    order = np.argsort(labels, kind="stable")
+    position = np.empty(labels.size, dtype=np.int64)
+    position[order] = np.arange(labels.size) - np.searchsorted(labels[order], labels[order])
+    coo = A.tocoo()
+    pick = slot[labels[coo.row]] >= 0
+    blocks = np.zeros((members.size, size, size))
+    blocks[slot[labels[coo.row[pick]]], position[coo.row[pick]], position[coo.col[pick]]] = (
+        coo.data[pick]
+    )
+    return float(np.linalg.eigvalsh(blocks)[:, -1].max())
+
+
+def certified_top_eigenvalue(A):
+    """An upper bound, proven to within rounding, of the largest eigenvalue of symmetric ``A``.
+
+    Lanczos (:func:`scipy.sparse.linalg.eigsh`) estimates the eigenvalue
+    ``theta``; the bound ``mu = theta (1 + margin)`` is then proven by
+    Sylvester's law of inertia: ``mu I - A`` factors as ``L D L^T`` (sparse LU
+    with diagonal pivots) with every pivot of ``D`` positive, so no eigenvalue of
+    ``A`` exceeds ``mu``. The smallest margin of :data:`CERTIFY_MARGINS` that
+    passes is used; if none does, the dense eigenvalues decide.
+    """
+    n = A.shape[0]
+    theta = splinalg.eigsh(A, k=1, which="LA", return_eigenvectors=False, tol=1e-12)[0]
+    scale = max(abs(theta), float(abs(A).max()))
+    for margin in CERTIFY_MARGINS:
+        mu = theta + margin * scale
+        if _positive_definite(mu * sparse.identity(n, format="csc") - A):
+            return float(mu)
+    return float(np.linalg.eigvalsh(A.toarray())[-1])
+
+
+def _positive_definite(A):
+    """Whether symmetric sparse ``A`` is positive definite: all pivots of ``L D L^T`` positive."""
+    try:
+        lu = splinalg.splu(
+            sparse.csc_matrix(A),
+            permc_spec="MMD_AT_PLUS_A",
+            diag_pivot_thresh=0.0,
+            options={"SymmetricMode": True},
+        )
+    except RuntimeError:  # exactly singular
+        return False
+    symmetric = np.array_equal(lu.perm_r, lu.perm_c)
+    return bool(symmetric and np.all(lu.U.diagonal() > 0.0))
 
 
 #: tolerated worst-case phase error (rad) that RK4 accumulates on the least resolved mode

@@ -9,7 +9,7 @@ from dataclasses import dataclass, field
 import numpy as np
 import pandas as pd
 
-from . import kernel
+from . import kernel, limits
 from .errors import AccuracyWarning, ContactLossWarning, DivergenceError, UnstableTimeStepError
 from .model import assemble
 
@@ -144,7 +144,7 @@ def integrate(system, history=True):
     return Y, peak, tpeak, (low, tlow), nsteps, every
 
 
-def simulate(scenario, history=True):
+def simulate(scenario, history=True, max_seconds=None):
     """Simulate one passage.
 
     Parameters
@@ -154,12 +154,21 @@ def simulate(scenario, history=True):
     history : bool
         Keep the time history (every ``output_every``-th step). With False only
         the peaks are returned, which keeps sweeps small.
+    max_seconds : float, optional
+        Budget of estimated seconds (default :func:`ttbis_core.limits.budget`).
 
     Returns
     -------
     Result
+
+    Raises
+    ------
+    ttbis_core.limits.TooLargeError
+        Before anything is allocated, when the run would not fit in the available
+        memory or in the budget (:func:`ttbis_core.limits.check`).
     """
     start = time.perf_counter()
+    estimate = limits.check(scenario, history, max_seconds)
     system = assemble(scenario)
     check_time_step(system)
     accuracy_dt = check_accuracy(system)
@@ -167,11 +176,12 @@ def simulate(scenario, history=True):
     names = system.channels
     if history:
         t = np.arange(Y.shape[0]) * every * scenario.dt
-        frame = pd.DataFrame(Y, index=pd.Index(t, name="time"), columns=names)
+        frame = pd.DataFrame(Y, index=pd.Index(t, name="time"), columns=names, copy=False)
     else:
         frame = pd.DataFrame(columns=names, index=pd.Index([], name="time"), dtype=float)
     wall = time.perf_counter() - start
     info = {
+        "estimate": estimate,
         "dofs": system.n,
         "rk4_limit": system.rk4_limit if scenario.method == "rk4" else None,
         "accuracy_dt": accuracy_dt,

@@ -47,6 +47,7 @@ import pandas as pd
 from tqdm.auto import tqdm
 
 import ttbis_core as tt
+from ttbis_core import limits
 
 __all__ = ["add_parser", "grid_points", "parse_grid_spec", "parse_value", "run_cli", "sweep"]
 
@@ -766,8 +767,10 @@ def sweep(
 
     Notes
     -----
-    Each run's scenario is built and hashed in the calling process; a value that cannot be
-    built (e.g. a negative speed) is recorded as that point's error without running. Points
+    Each run's scenario is built, hashed and sized in the calling process; a value that cannot
+    be built (e.g. a negative speed), or a run that would not fit in this machine's memory or in
+    the work budget (:func:`ttbis_core.limits.check`), is recorded as that point's error
+    without running, and the other points run. Points
     giving the same scenario are run once. A run that raises is recorded with its message and
     the sweep goes on. With local processes (``map=None`` or an int), a run whose worker
     process dies is retried once on its own, then recorded as ``"error: worker died"``. The
@@ -779,7 +782,7 @@ def sweep(
     base = _base(base_scenario)
     patterns = _patterns(outputs)
     history_points = _history_points(history_points)
-    points = _plan(base, _known_names(base, grid_points(grid)))
+    points = _plan(base, _known_names(base, grid_points(grid)), history_points > 0)
     results, book = {}, _Book(points, store, history_points)
     try:
         _fill_results(results, book, points, map, patterns, progress)
@@ -830,10 +833,11 @@ def _known_names(base, points):
     return points
 
 
-def _plan(base, points):
-    """Build the scenario of every point (in this process: cheap, and gives the hashes)."""
+def _plan(base, points, history):
+    """Build and size the scenario of every point (in this process: cheap, gives the hashes)."""
     base_hash = tt.scenario_hash(base)
-    return [_plan_point(base, base_hash, params) for params in points]
+    limits.budget()  # a malformed budget is the sweep's error, not every point's
+    return [_sized(_plan_point(base, base_hash, params), history) for params in points]
 
 
 def _plan_point(base, base_hash, params):
@@ -845,6 +849,21 @@ def _plan_point(base, base_hash, params):
         text = repr(sorted(params.items(), key=lambda item: item[0]))
         key = "invalid-" + hashlib.sha256((base_hash + text).encode()).hexdigest()[:16]
         return _Point(params, key, None, _error_status(exc))
+
+
+def _sized(point, history):
+    """The point, or its refusal when its run cannot fit (:func:`ttbis_core.limits.check`).
+
+    The check runs before any run starts, against this process's machine; a
+    refused point is that point's result, like a run that fails.
+    """
+    if point.error is not None:
+        return point
+    try:
+        limits.check(point.scenario, history)
+    except tt.TTBISError as exc:
+        return point._replace(error=_error_status(exc))
+    return point
 
 
 class _Book:
