@@ -1,4 +1,4 @@
-"""The one set-up call of every notebook.
+"""The one set-up call of every notebook, and how its tables are shown.
 
 ``TTBIS_TEST=1`` (set by the test run) is the one switch between test runs and
 interactive runs: progress bars are off and figures are not shown twice. The
@@ -56,3 +56,33 @@ def setup(contact_warnings=False):
         }
     )
     return Session(test=os.environ.get("TTBIS_TEST", "") not in ("", "0"))
+
+
+def table(frame, digits=4):
+    """A table for display in a notebook: a 'paper vs ours' table or any other DataFrame.
+
+    Numbers are shown at ``digits`` significant digits, text columns left-aligned and
+    wrapped between words (a printed table wraps mid-word in a narrow notebook).
+
+    Parameters
+    ----------
+    frame : pandas.DataFrame
+        For example :func:`ttbis_core.report.compare`'s table.
+    digits : int
+        Significant digits of the numbers.
+
+    Returns
+    -------
+    pandas.io.formats.style.Styler
+        Shown as an HTML table when it is a cell's last expression.
+    """
+    numbers = list(frame.select_dtypes("number").columns)
+    left = [
+        {"selector": cell, "props": "text-align: left; white-space: normal"}
+        for cell in "th td".split()
+    ]
+    return (
+        frame.style.format(f"{{:.{digits}g}}", subset=numbers, na_rep="-")
+        .set_table_styles({column: left for column in frame.columns if column not in numbers})
+        .hide(axis="index")
+    )
