@@ -17,9 +17,10 @@ import importlib.resources
 import os
 import re
 import tomllib
+from collections.abc import Iterable, Mapping
 from dataclasses import MISSING, fields, is_dataclass, replace
 from pathlib import Path
-from typing import NamedTuple
+from typing import TYPE_CHECKING, NamedTuple
 
 from .errors import ParameterError
 from .params import (
@@ -42,6 +43,10 @@ from .params import (
     show,
     typical_text,
 )
+
+if TYPE_CHECKING:
+    #: what ``overrides`` may be: ``{name: value}``, ``(name, value)`` pairs, or None
+    Overrides = Mapping[str, object] | Iterable[tuple[str, object]] | None
 
 
 def _data_dir():
@@ -193,7 +198,7 @@ def _build(cls, table, where, folder):
         raise ParameterError(f"{where}: {exc}") from None
 
 
-def load_file(path):
+def load_file(path: str | os.PathLike) -> Scenario:
     """Load a scenario from a TOML file.
 
     Parameters
@@ -226,7 +231,7 @@ def _case_path(name):
     )
 
 
-def load_case(name, overrides=None):
+def load_case(name: str | os.PathLike, overrides: Overrides = None) -> Scenario:
     """Load a named case (``paper``, ``moving-force``, ``biggs``, ``yang-wu``) and vary it.
 
     Parameters
@@ -243,7 +248,7 @@ def load_case(name, overrides=None):
     return with_overrides(load_file(_case_path(name)), overrides)
 
 
-def override_names(scenario):
+def override_names(scenario: Scenario) -> list[str]:
     """Every name :func:`with_overrides` accepts for this scenario.
 
     Parameters
@@ -285,7 +290,7 @@ class _Leaf(NamedTuple):
     value: object
 
 
-def unknown_name_message(scenario, name):
+def unknown_name_message(scenario: Scenario, name: str) -> str:
     """A one-line error text for an unknown override name, with close matches if any.
 
     Parameters
@@ -402,7 +407,7 @@ def _apply(obj, tree):
         raise ParameterError(f"{_blame(tree, exc)}: {exc}") from None
 
 
-def with_overrides(scenario, overrides):
+def with_overrides(scenario: Scenario, overrides: Overrides) -> Scenario:
     """A copy of ``scenario`` with parameters changed by name.
 
     Parameters
@@ -449,7 +454,7 @@ def _sources(table, prefix, folder, where):
     return out
 
 
-def provenance(case):
+def provenance(case: str | os.PathLike) -> dict[str, str]:
     """Where every value of a case comes from, re-read from its TOML files.
 
     Parameters
@@ -520,7 +525,11 @@ def _row(scenario, name, sources, changed):
     }
 
 
-def describe(scenario, sources=None, overridden=()):
+def describe(
+    scenario: Scenario,
+    sources: Mapping[str, str] | None = None,
+    overridden: Iterable[str] = (),
+) -> list[dict[str, object]]:
     """One row per override name of a scenario, for tables and ``params`` of the command line.
 
     Parameters
@@ -542,7 +551,19 @@ def describe(scenario, sources=None, overridden=()):
     return [_row(scenario, name, sources, changed) for name in override_names(scenario)]
 
 
-def scenario_hash(scenario):
-    """A stable short hash of every value of the scenario (for caches and sweep stores)."""
+def scenario_hash(scenario: Scenario) -> str:
+    """A stable short hash of every value of the scenario (for caches and sweep stores).
+
+    Parameters
+    ----------
+    scenario : Scenario
+        The scenario; every field counts, ``case`` included.
+
+    Returns
+    -------
+    str
+        16 hexadecimal digits of the SHA-256 of the sorted ``repr`` of
+        :func:`~ttbis_core.params.flatten`: equal for equal values, in every process.
+    """
     text = repr(sorted(flatten(scenario).items()))
     return hashlib.sha256(text.encode()).hexdigest()[:16]

@@ -18,10 +18,17 @@ Three models, chosen per beam by ``damping_model``:
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 import numpy as np
 
+if TYPE_CHECKING:
+    from numpy.typing import ArrayLike
 
-def modal_ratios(beam, omegas):
+    from .params import Beam, Span
+
+
+def modal_ratios(beam: Beam | Span, omegas: ArrayLike) -> np.ndarray:
     """Damping ratio of each mode of a beam.
 
     Parameters

@@ -12,9 +12,15 @@ from __future__ import annotations
 import os
 import sys
 import time
+from collections.abc import Callable, Iterable, Mapping
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from .errors import TTBISError
+
+if TYPE_CHECKING:
+    from matplotlib.figure import Figure
+    from nbformat import NotebookNode
 
 PACKAGE_PARENT = Path(__file__).resolve().parent.parent
 """The folder holding the imported package: the checkout's root in an editable install."""
@@ -26,7 +32,7 @@ SYNC = "jupytext --update --to ipynb notebooks/*.py"
 """The command that brings the ``.ipynb`` files up to date with their scripts."""
 
 
-def repository(candidates=None):
+def repository(candidates: Iterable[str | os.PathLike] | None = None) -> Path | None:
     """The root of the checkout whose notebooks are to be run, or None.
 
     Parameters
@@ -48,12 +54,15 @@ def repository(candidates=None):
     return None
 
 
-def figures_dir():
+def figures_dir() -> Path:
     """The folder :func:`save_figure` writes to.
 
-    ``TTBIS_FIGURES`` if set (``python -m ttbis_core figures`` sets it for its kernels),
-    else ``figures/`` of the checkout the package is imported from, else ``figures/`` of the
-    current directory.
+    Returns
+    -------
+    pathlib.Path
+        ``TTBIS_FIGURES`` if set (``python -m ttbis_core figures`` sets it for its kernels),
+        else ``figures/`` of the checkout the package is imported from, else ``figures/`` of
+        the current directory. It may not exist yet.
     """
     if os.environ.get("TTBIS_FIGURES"):
         return Path(os.environ["TTBIS_FIGURES"])
@@ -61,24 +70,36 @@ def figures_dir():
     return (root if root is not None else Path.cwd()) / "figures"
 
 
-def save_figure(fig, name):
+def save_figure(fig: Figure, name: str) -> None:
     """Write ``fig`` to ``<figures>/<name>.png`` (a stable name, e.g. ``fig10_car_body``).
 
-    The folder is :func:`figures_dir`. Returns None, so that a notebook cell ending with
-    this call shows the figure and nothing else.
+    The folder is :func:`figures_dir`, created if missing. Returns None, so that a notebook
+    cell ending with this call shows the figure and nothing else.
+
+    Parameters
+    ----------
+    fig : matplotlib.figure.Figure
+        The figure, saved at 110 dpi without the software tag (stable files).
+    name : str
+        The file's name without ``.png``.
     """
     folder = figures_dir()
     folder.mkdir(parents=True, exist_ok=True)
     fig.savefig(folder / f"{name}.png", dpi=110, bbox_inches="tight", metadata={"Software": None})
 
 
-def notebooks(root=None):
+def notebooks(root: str | os.PathLike | None = None) -> list[Path]:
     """The numbered notebooks of a checkout, in order.
 
     Parameters
     ----------
     root : path-like, optional
         The checkout's root (default: :func:`repository`).
+
+    Returns
+    -------
+    list of pathlib.Path
+        The ``notebooks/NN_*.ipynb`` files, sorted by name.
 
     Raises
     ------
@@ -101,7 +122,7 @@ def notebooks(root=None):
     return found
 
 
-def out_of_sync(paths):
+def out_of_sync(paths: Iterable[Path]) -> dict[str, str]:
     """The notebooks whose cells differ from their percent scripts, with the reason.
 
     Parameters
@@ -138,7 +159,9 @@ def out_of_sync(paths):
     return problems
 
 
-def execute_notebook(nb, path, timeout=1200, env=None):
+def execute_notebook(
+    nb: NotebookNode, path: Path, timeout: float = 1200, env: Mapping[str, str] | None = None
+) -> NotebookNode:
     """Run the notebook as the tests do (test mode, no display), cell by cell.
 
     A plain blocking kernel client, not nbclient: nbclient can stall on cells that display
@@ -155,6 +178,16 @@ def execute_notebook(nb, path, timeout=1200, env=None):
         Seconds allowed per cell.
     env : dict, optional
         Extra environment variables of the kernel.
+
+    Returns
+    -------
+    nbformat.NotebookNode
+        ``nb`` itself, unchanged.
+
+    Raises
+    ------
+    RuntimeError
+        When a cell fails, with its traceback.
     """
     from jupyter_client.manager import start_new_kernel
 
@@ -181,7 +214,12 @@ def execute_notebook(nb, path, timeout=1200, env=None):
     return nb
 
 
-def regenerate(paths=None, out="figures", timeout=3600, log=print):
+def regenerate(
+    paths: Iterable[str | os.PathLike] | None = None,
+    out: str | os.PathLike = "figures",
+    timeout: float = 3600,
+    log: Callable[[str], object] = print,
+) -> list[Path]:
     """Run the notebooks top to bottom on fresh kernels; their cells write the figures.
 
     Parameters

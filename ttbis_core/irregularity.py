@@ -19,9 +19,15 @@ the seeded generator, the left rail the second: the two are independent.
 from __future__ import annotations
 
 import math
+from typing import TYPE_CHECKING
 
 import numpy as np
 from numba import njit
+
+if TYPE_CHECKING:
+    from numpy.typing import ArrayLike
+
+    from .params import Irregularity
 
 #: grid spacing as a fraction of the shortest wavelength; the kernel interpolates r and r'
 #: with cubic Hermite polynomials (error of order (pi / 20)^4 / 384, about 1.6e-5 of an amplitude)
@@ -30,24 +36,62 @@ GRID_FRACTION = 1.0 / 20.0
 GRID_BLOCK = 250.0
 
 
-def wavenumbers(irr):
-    """Wavenumbers (rad/m) at the bin centres and the bin width."""
+def wavenumbers(irr: Irregularity) -> tuple[np.ndarray, float]:
+    """Wavenumbers (rad/m) at the bin centres and the bin width.
+
+    Parameters
+    ----------
+    irr : Irregularity
+        Its ``terms``, ``wavelength_min`` and ``wavelength_max``.
+
+    Returns
+    -------
+    omega : numpy.ndarray
+        ``terms`` wavenumbers, ascending, at the centres of equal bins spanning
+        ``[2 pi / wavelength_max, 2 pi / wavelength_min]``.
+    d_omega : float
+        The width of a bin (rad/m).
+    """
     w_lo = 2.0 * np.pi / irr.wavelength_max
     w_hi = 2.0 * np.pi / irr.wavelength_min
     dw = (w_hi - w_lo) / irr.terms
     return w_lo + (np.arange(irr.terms) + 0.5) * dw, dw
 
 
-def amplitudes(irr):
-    """Cosine amplitudes with ``A_r`` chosen so that the profile's std is ``sigma``."""
+def amplitudes(irr: Irregularity) -> np.ndarray:
+    """Cosine amplitudes with ``A_r`` chosen so that the profile's std is ``sigma``.
+
+    Parameters
+    ----------
+    irr : Irregularity
+        Its ``sigma`` and the band (see :func:`wavenumbers`).
+
+    Returns
+    -------
+    numpy.ndarray
+        ``sqrt(4 S(omega_k) d_omega)`` for each wavenumber (m), with ``sum amp^2 / 2 =
+        sigma^2``.
+    """
     w, dw = wavenumbers(irr)
     shape = w**-2.0  # S / (A_r omega_0^2)
     scale = irr.sigma**2 / np.sum(2.0 * shape * dw)  # A_r omega_0^2
     return np.sqrt(4.0 * scale * shape * dw)
 
 
-def phases(irr):
-    """Random phases of the right and left rails, shape (2, N)."""
+def phases(irr: Irregularity) -> np.ndarray:
+    """Random phases of the right and left rails, shape (2, N).
+
+    Parameters
+    ----------
+    irr : Irregularity
+        Its ``seed`` and ``terms`` (N).
+
+    Returns
+    -------
+    numpy.ndarray
+        Uniform in ``[0, 2 pi)`` from :func:`numpy.random.default_rng` seeded with
+        ``seed``: row 0 (right rail) is the first draw, row 1 (left rail) the second.
+    """
     rng = np.random.default_rng(irr.seed)
     return rng.uniform(0.0, 2.0 * np.pi, size=(2, irr.terms))
 
@@ -129,10 +173,25 @@ def _cosine_sum_uniform(x0, dx, j0, w, amp, phi, r, dr):
                     c[i], s[i] = math.cos(arg), math.sin(arg)
 
 
-def profile(irr, x, uniform=None):
+def profile(
+    irr: Irregularity, x: ArrayLike, uniform: tuple[float, float] | None = None
+) -> tuple[np.ndarray, np.ndarray]:
     """Profiles ``r(x)`` and slopes ``r'(x)`` of both rails, shape (2, len(x)) each.
 
-    ``uniform=(x0, dx)`` says that ``x = x0 + dx * arange(n)`` (faster evaluation).
+    Parameters
+    ----------
+    irr : Irregularity
+        The irregularity (its ``enabled`` flag is not read).
+    x : array_like
+        Positions along the track (m); the fade-in starts at ``x = 0``.
+    uniform : tuple of float, optional
+        ``(x0, dx)`` when ``x = x0 + dx * arange(n)``: faster evaluation by rotations.
+
+    Returns
+    -------
+    r, dr : numpy.ndarray
+        The profiles (m, positive downward) and their slopes ``dr/dx``, row 0 the right
+        rail, row 1 the left.
     """
     x = np.ascontiguousarray(x, dtype=float)
     r = np.empty((2, x.size))
@@ -166,11 +225,29 @@ def _evaluate(irr, terms, x, where, r, dr):
         dr[side] = win * slope + dwin * raw
 
 
-def uniform_profile(irr, start, dx, n):
+def uniform_profile(
+    irr: Irregularity, start: float, dx: float, n: int
+) -> tuple[np.ndarray, np.ndarray]:
     """:func:`profile` on ``x = start + dx * arange(n)``, :data:`CHUNK` samples at a time.
 
     Only the results take memory in proportion to ``n`` (32 bytes a sample); the
     work is ``2 n`` times the number of terms.
+
+    Parameters
+    ----------
+    irr : Irregularity
+        The irregularity.
+    start : float
+        First position (m).
+    dx : float
+        Grid spacing (m).
+    n : int
+        Number of samples.
+
+    Returns
+    -------
+    r, dr : numpy.ndarray
+        Shape (2, n) each, as for :func:`profile`.
     """
     terms = _terms(irr)
     r = np.empty((2, n))
@@ -215,16 +292,50 @@ def _extent(x_min, x_max):
     return float(start), int(np.ceil((x_max - start) / GRID_BLOCK)) + 1
 
 
-def new_samples(irr, x_min, x_max):
-    """Grid samples :func:`sampled` would have to compute for ``[x_min, x_max]`` (0 if cached)."""
+def new_samples(irr: Irregularity, x_min: float, x_max: float) -> int:
+    """Grid samples :func:`sampled` would have to compute for ``[x_min, x_max]`` (0 if cached).
+
+    Parameters
+    ----------
+    irr : Irregularity
+        The irregularity.
+    x_min, x_max : float
+        The stretch of track (m).
+
+    Returns
+    -------
+    int
+        Samples of the grid that would be computed (a grown grid is computed whole), or 0
+        when a cached grid covers the stretch.
+    """
     plan = _grid_plan(irr, *_extent(x_min, x_max))
     return 0 if plan is None else plan[2]
 
 
-def sampled(irr, x_min, x_max):
+def sampled(
+    irr: Irregularity, x_min: float, x_max: float
+) -> tuple[float, float, np.ndarray, np.ndarray]:
     """The profiles on a uniform grid covering ``[x_min, x_max]`` (cached).
 
-    Returns ``(x0, dx, r, dr)`` with ``r`` and ``dr`` of shape (2, n).
+    The grid starts at a multiple of :data:`GRID_BLOCK` and spans whole blocks, with a
+    spacing of :data:`GRID_FRACTION` of the shortest wavelength; a cached grid of the same
+    irregularity and start is reused, or grown (at least doubled) when too short.
+
+    Parameters
+    ----------
+    irr : Irregularity
+        The irregularity.
+    x_min, x_max : float
+        The stretch of track the wheels cover (m).
+
+    Returns
+    -------
+    x0 : float
+        First position of the grid (m).
+    dx : float
+        Grid spacing (m).
+    r, dr : numpy.ndarray
+        Profiles and slopes at ``x0 + dx * arange(n)``, shape (2, n) each, read-only.
     """
     start, blocks = _extent(x_min, x_max)
     dx, r, dr = _grid(irr, start, blocks)

@@ -13,6 +13,29 @@ the work is one sparse product and a few operations per contact and mode. Where
 the contacts are (mode shapes, irregularity) depends on time only, so it is
 evaluated separately (:func:`geometry`) and shared by the RK4 stages at the same
 time.
+
+The kernels take the system packed in tuples of arrays (built by
+:class:`ttbis_core.model.System`), ``n`` DOFs and ``N = 2 n`` states ``X = [q, q']``:
+
+``sysarr = (minv, f0, data, indices, indptr, speed)``
+    Inverse masses (``n``), constant load ``f0`` (``n``), ``[K C]`` as CSR (``n`` rows,
+    ``2 n`` columns: it multiplies ``X``) and the speed (m/s).
+``sysarr_dense = (K0, C0, f0, speed)``
+    Dense constant stiffness and damping (``n x n``), load and speed.
+``contacts = (x0, k, c, p0, beam, modes, length, side, twin, e_ptr, e_dof, e_coef)``
+    Per contact: position at ``t = 0`` (m), stiffness, damping, preload ``P0``, index of
+    the first modal DOF of its beam, the beam's modes and length, its rail (0 right, 1
+    left; -1: no irregularity), the earlier contact whose mode shapes it copies (-1:
+    none), and its vector ``e`` in compressed rows (``e_ptr`` of length contacts + 1
+    into ``e_dof`` and ``e_coef``).
+``prof = (on, x0, dx, r, dr)``
+    Whether the rails have an irregularity, and its profiles ``r`` and slopes ``dr`` of
+    shape (2, samples) on the grid ``x0 + dx * j``.
+``geo = (on, phi, dphi, rough)``
+    Where the contacts are at one time (see :func:`geometry`, :func:`geometry_buffers`).
+``probes = (ptr, idx, coef)``
+    The output channels other than the contact forces, as compressed sparse rows over
+    ``[X, dX/dt]`` (an index ``k >= N`` reads ``dX/dt[k - N]``).
 """
 
 from __future__ import annotations
@@ -85,6 +108,19 @@ def geometry(t, speed, contacts, prof, geo):
     step (at ``t + dt / 2`` and ``t + dt``) instead of once per stage. A contact
     with a twin (the other wheel of its wheelset: same ``x``, identical beam)
     copies the twin's mode shapes.
+
+    Parameters
+    ----------
+    t : float
+        Time (s).
+    speed : float
+        Train speed (m/s): contact ``c`` is at ``x0[c] + speed * t``.
+    contacts : tuple of numpy.ndarray
+        The packed contacts (see the module's description).
+    prof : tuple
+        The packed irregularity profiles.
+    geo : tuple of numpy.ndarray
+        ``(on, phi, dphi, rough)``, overwritten (from :func:`geometry_buffers`).
     """
     c_x0, c_k, c_c, c_p0, c_beam, c_nm, c_len, c_side, c_twin, e_ptr, e_dof, e_coef = contacts
     p_on, p_x0, p_dx, p_r, p_dr = prof
@@ -108,7 +144,19 @@ def geometry(t, speed, contacts, prof, geo):
 
 @njit(cache=True)
 def geometry_buffers(contacts):
-    """Arrays for :func:`geometry`: ``(on, phi, dphi, rough)``."""
+    """Arrays for :func:`geometry`: ``(on, phi, dphi, rough)``.
+
+    Parameters
+    ----------
+    contacts : tuple of numpy.ndarray
+        The packed contacts (see the module's description).
+
+    Returns
+    -------
+    tuple of numpy.ndarray
+        ``on`` (bool, one per contact), ``phi`` and ``dphi`` (contacts x most modes of a
+        beam under a contact, at least 1) and ``rough`` (contacts x 2), zero-filled.
+    """
     nc = contacts[0].size
     nm = max(1, contacts[5].max()) if nc > 0 else 1
     return (np.zeros(nc, np.bool_), np.zeros((nc, nm)), np.zeros((nc, nm)), np.zeros((nc, 2)))
@@ -116,7 +164,23 @@ def geometry_buffers(contacts):
 
 @njit(cache=True)
 def forces(X, out, force, sysarr, contacts, geo):
-    """Write dX/dt into ``out`` and the contact forces into ``force`` (placed by ``geo``)."""
+    """Write dX/dt into ``out`` and the contact forces into ``force`` (placed by ``geo``).
+
+    Parameters
+    ----------
+    X : numpy.ndarray
+        State ``[q, q']`` (``N``).
+    out : numpy.ndarray
+        Receives ``dX/dt = [q', q'']`` (``N``).
+    force : numpy.ndarray
+        Receives the contact forces ``F_c`` (N, compression positive), one per contact.
+    sysarr : tuple
+        The packed constant system (see the module's description).
+    contacts : tuple of numpy.ndarray
+        The packed contacts.
+    geo : tuple of numpy.ndarray
+        Where the contacts are, from :func:`geometry` at the time of ``X``.
+    """
     minv, f0, kcd, kci, kcp, speed = sysarr
     c_x0, c_k, c_c, c_p0, c_beam, c_nm, c_len, c_side, c_twin, e_ptr, e_dof, e_coef = contacts
     on, phi, dphi, rough = geo
@@ -150,7 +214,29 @@ def forces(X, out, force, sysarr, contacts, geo):
 
 @njit(cache=True)
 def derivative(t, X, out, force, sysarr, contacts, prof, geo):
-    """Write dX/dt at time ``t`` into ``out`` and the contact forces into ``force``."""
+    """Write dX/dt at time ``t`` into ``out`` and the contact forces into ``force``.
+
+    :func:`geometry` at ``t`` (into ``geo``), then :func:`forces`.
+
+    Parameters
+    ----------
+    t : float
+        Time (s).
+    X : numpy.ndarray
+        State ``[q, q']`` (``N``).
+    out : numpy.ndarray
+        Receives ``dX/dt`` (``N``).
+    force : numpy.ndarray
+        Receives the contact forces (N), one per contact.
+    sysarr : tuple
+        The packed constant system (see the module's description).
+    contacts : tuple of numpy.ndarray
+        The packed contacts.
+    prof : tuple
+        The packed irregularity profiles.
+    geo : tuple of numpy.ndarray
+        Scratch for the contact geometry (from :func:`geometry_buffers`).
+    """
     geometry(t, sysarr[5], contacts, prof, geo)
     forces(X, out, force, sysarr, contacts, geo)
 
@@ -217,7 +303,39 @@ def rk4(X0, dt, nsteps, every, sysarr, contacts, prof, probes, nchan):
 
     The contact geometry is evaluated at ``t + dt / 2`` (shared by stages 2 and
     3) and at ``t + dt`` (stage 4, kept as the next step's stage 1).
-    Returns ``((Y, peak, tpeak, low, tlow, last), status, step)``.
+
+    Parameters
+    ----------
+    X0 : numpy.ndarray
+        Initial state ``[q, q']`` (``N``), not changed.
+    dt : float
+        Time step (s).
+    nsteps : int
+        Number of steps; steps ``0..nsteps`` are recorded.
+    every : int
+        Store every ``every``-th step in the history.
+    sysarr : tuple
+        The packed constant system (see the module's description).
+    contacts : tuple of numpy.ndarray
+        The packed contacts.
+    prof : tuple
+        The packed irregularity profiles.
+    probes : tuple of numpy.ndarray
+        The packed output channels.
+    nchan : int
+        Number of channels: the probes' rows plus one per contact.
+
+    Returns
+    -------
+    buffers : tuple of numpy.ndarray
+        ``(Y, peak, tpeak, low, tlow, last)``: the history (``nsteps // every + 1`` rows x
+        ``nchan``), the peak ``|y|`` of every channel and its time, the minimum and its
+        time, and the last values.
+    status : int
+        :data:`STATUS_OK`, or :data:`STATUS_NONFINITE` when a channel became NaN or
+        infinite (the run stops there).
+    step : int
+        The last step recorded.
     """
     N = X0.size
     X = X0.copy()
@@ -259,7 +377,32 @@ def rk4(X0, dt, nsteps, every, sysarr, contacts, prof, probes, nchan):
 
 @njit(cache=True)
 def linearization(t, n, sysarr_dense, contacts, prof, geo):
-    """Dense K(t), C(t) and load f(t) at time t: ``M q'' + C q' + K q = f``."""
+    """Dense K(t), C(t) and load f(t) at time t: ``M q'' + C q' + K q = f``.
+
+    Each contact adds ``k a a^T + c a b^T`` to ``K``, ``c a a^T`` to ``C`` and
+    ``(-P0 + k r + c r') a`` to ``f``, with ``a`` the map of the DOFs to its compression
+    and ``b`` the rate of the mode shapes the moving contact sees.
+
+    Parameters
+    ----------
+    t : float
+        Time (s).
+    n : int
+        Number of DOFs.
+    sysarr_dense : tuple
+        ``(K0, C0, f0, speed)`` (see the module's description).
+    contacts : tuple of numpy.ndarray
+        The packed contacts.
+    prof : tuple
+        The packed irregularity profiles.
+    geo : tuple of numpy.ndarray
+        Scratch for the contact geometry (from :func:`geometry_buffers`), overwritten.
+
+    Returns
+    -------
+    K, C, f : numpy.ndarray
+        ``n x n``, ``n x n`` and ``n``.
+    """
     K0, C0, f0, speed = sysarr_dense
     c_x0, c_k, c_c, c_p0, c_beam, c_nm, c_len, c_side, c_twin, e_ptr, e_dof, e_coef = contacts
     geometry(t, speed, contacts, prof, geo)
@@ -294,7 +437,45 @@ def linearization(t, n, sysarr_dense, contacts, prof, geo):
 
 @njit(cache=True)
 def newmark(X0, dt, nsteps, every, sysarr, sysarr_dense, mass, contacts, prof, probes, nchan):
-    """Newmark-beta, average acceleration (beta = 1/4, gamma = 1/2)."""
+    """Newmark-beta, average acceleration (beta = 1/4, gamma = 1/2).
+
+    Each step solves the dense system linearized at the end of the step
+    (:func:`linearization`).
+
+    Parameters
+    ----------
+    X0 : numpy.ndarray
+        Initial state ``[q, q']`` (``N``), not changed.
+    dt : float
+        Time step (s).
+    nsteps : int
+        Number of steps; steps ``0..nsteps`` are recorded.
+    every : int
+        Store every ``every``-th step in the history.
+    sysarr : tuple
+        The packed constant system (for the recorded accelerations and forces).
+    sysarr_dense : tuple
+        ``(K0, C0, f0, speed)``.
+    mass : numpy.ndarray
+        Generalized mass of every DOF (``n``).
+    contacts : tuple of numpy.ndarray
+        The packed contacts.
+    prof : tuple
+        The packed irregularity profiles.
+    probes : tuple of numpy.ndarray
+        The packed output channels.
+    nchan : int
+        Number of channels: the probes' rows plus one per contact.
+
+    Returns
+    -------
+    buffers : tuple of numpy.ndarray
+        ``(Y, peak, tpeak, low, tlow, last)``, as for :func:`rk4`.
+    status : int
+        :data:`STATUS_OK` or :data:`STATUS_NONFINITE`.
+    step : int
+        The last step recorded.
+    """
     beta, gamma = 0.25, 0.5
     N = X0.size
     n = N // 2

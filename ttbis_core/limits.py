@@ -24,6 +24,7 @@ import os
 from dataclasses import dataclass, replace
 from functools import lru_cache
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from . import irregularity as irr_mod
 from .assembly import Assembler
@@ -31,6 +32,9 @@ from .errors import TTBISError
 from .model import DENSE_BLOCK, EXACT_STATES, GRAVITY, profile_extent
 from .params import Bridge, Train
 from .vehicles import add_vehicle, car_centre_spacing, train_length
+
+if TYPE_CHECKING:
+    from .params import Scenario
 
 __all__ = ["Estimate", "Part", "TooLargeError", "available_memory", "budget", "check", "estimate"]
 
@@ -100,30 +104,66 @@ class Part:
 
 @dataclass(frozen=True)
 class Estimate:
-    """Memory and work of a run, by part (see :func:`estimate`)."""
+    """Memory and work of a run, by part (see :func:`estimate`).
+
+    ``str()`` of it is a table: one line per part and the total.
+
+    Attributes
+    ----------
+    parts : tuple of Part
+        ``set-up``, ``dense matrices``, ``irregularity``, ``history`` and ``steps``, in
+        that order.
+    """
 
     parts: tuple
 
     @property
-    def bytes(self):
+    def bytes(self) -> float:
         """Total memory (bytes)."""
         return sum(p.bytes for p in self.parts)
 
     @property
-    def seconds(self):
+    def seconds(self) -> float:
         """Total estimated time (s)."""
         return sum(p.seconds for p in self.parts)
 
-    def part(self, name):
-        """The :class:`Part` called ``name``."""
+    def part(self, name: str) -> Part:
+        """The :class:`Part` called ``name``.
+
+        Parameters
+        ----------
+        name : str
+            ``set-up``, ``dense matrices``, ``irregularity``, ``history`` or ``steps``.
+
+        Returns
+        -------
+        Part
+
+        Raises
+        ------
+        StopIteration
+            When no part has that name.
+        """
         return next(p for p in self.parts if p.name == name)
 
-    def memory(self):
-        """Bytes by part."""
+    def memory(self) -> dict[str, float]:
+        """Bytes by part.
+
+        Returns
+        -------
+        dict
+            ``{part name: bytes}``.
+        """
         return {p.name: p.bytes for p in self.parts}
 
-    def time(self):
-        """Seconds by part."""
+    def time(self) -> dict[str, float]:
+        """Seconds by part.
+
+        Returns
+        -------
+        dict
+            ``{part name: estimated seconds}``.
+        """
         return {p.name: p.seconds for p in self.parts}
 
     def __str__(self):
@@ -151,7 +191,7 @@ class _Sizes:
 
 
 # ------------------------------------------------------------------------------ public
-def estimate(scenario, history=True):
+def estimate(scenario: Scenario, history: bool = True) -> Estimate:
     """Memory and work of :func:`ttbis_core.simulate` on ``scenario``, without running it.
 
     Parameters
@@ -178,7 +218,7 @@ def estimate(scenario, history=True):
     )
 
 
-def check(scenario, history=True, max_seconds=None):
+def check(scenario: Scenario, history: bool = True, max_seconds: float | None = None) -> Estimate:
     """Refuse a run that cannot fit in memory or in the work budget; return its estimate.
 
     Parameters
@@ -210,8 +250,24 @@ def check(scenario, history=True, max_seconds=None):
     return found
 
 
-def budget(max_seconds=None):
-    """The budget of seconds: ``max_seconds``, else ``$TTBIS_MAX_SECONDS``, else 600 s."""
+def budget(max_seconds: float | None = None) -> float:
+    """The budget of seconds: ``max_seconds``, else ``$TTBIS_MAX_SECONDS``, else 600 s.
+
+    Parameters
+    ----------
+    max_seconds : float, optional
+        The budget, when given (e.g. ``simulate(..., max_seconds=...)``).
+
+    Returns
+    -------
+    float
+        Estimated seconds a run may take.
+
+    Raises
+    ------
+    TTBISError
+        When ``TTBIS_MAX_SECONDS`` is set but not a positive number.
+    """
     if max_seconds is not None:
         return float(max_seconds)
     text = os.environ.get(BUDGET_VARIABLE, "").strip()
@@ -226,8 +282,15 @@ def budget(max_seconds=None):
     return value
 
 
-def available_memory():
-    """Bytes this process may still allocate: ``MemAvailable``, or the cgroup's room if less."""
+def available_memory() -> int:
+    """Bytes this process may still allocate: ``MemAvailable``, or the cgroup's room if less.
+
+    Returns
+    -------
+    int
+        ``MemAvailable`` of ``/proc/meminfo`` (psutil's available memory elsewhere), or
+        the memory cgroup's limit less its usage when that is smaller.
+    """
     free = _mem_available()
     room = _cgroup_room()
     return free if room is None else min(free, room)

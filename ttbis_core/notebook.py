@@ -9,21 +9,32 @@ from __future__ import annotations
 
 import os
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
+
+if TYPE_CHECKING:
+    import pandas as pd
+    from pandas.io.formats.style import Styler
 
 
 @dataclass(frozen=True)
 class Session:
-    """What a notebook needs to know about how it runs."""
+    """What a notebook needs to know about how it runs.
+
+    Attributes
+    ----------
+    test : bool
+        A test run (``TTBIS_TEST`` set, not ``0``): no progress bars.
+    """
 
     test: bool
 
     @property
-    def progress(self):
+    def progress(self) -> bool:
         """Show progress bars (interactive runs only)."""
         return not self.test
 
 
-def setup(contact_warnings=False):
+def setup(contact_warnings: bool = False) -> Session:
     """Set the plotting style and return the :class:`Session`.
 
     Parameters
@@ -34,6 +45,11 @@ def setup(contact_warnings=False):
         meets a slope discontinuity and the linear contact goes briefly tensile
         (notebook 03 shows it); each result still records it in
         ``result.info["contact_loss"]``.
+
+    Returns
+    -------
+    Session
+        Whether this is a test run (``TTBIS_TEST``).
     """
     import warnings
 
@@ -58,7 +74,7 @@ def setup(contact_warnings=False):
     return Session(test=os.environ.get("TTBIS_TEST", "") not in ("", "0"))
 
 
-def table(frame, digits=4):
+def table(frame: pd.DataFrame, digits: int = 4) -> Styler:
     """A table for display in a notebook: a 'paper vs ours' table or any other DataFrame.
 
     Numbers are shown at ``digits`` significant digits, text columns left-aligned and

@@ -46,6 +46,18 @@ QUOTED = {
 }
 
 
-def quoted(key):
-    """The quoted value of ``key`` (see :data:`QUOTED`)."""
+def quoted(key: str) -> float | tuple:
+    """The quoted value of ``key`` (see :data:`QUOTED`).
+
+    Parameters
+    ----------
+    key : str
+        A key of :data:`QUOTED`, e.g. ``"ref.ttbis.car0.bounce"``.
+
+    Returns
+    -------
+    float or tuple of float
+        The value as the paper prints it (one per span, mode or car for some keys), in the
+        unit :data:`QUOTED` gives.
+    """
     return QUOTED[key][0]

@@ -18,6 +18,7 @@ import math
 import numbers
 import sys
 import warnings
+from collections.abc import Iterable, Mapping
 from dataclasses import MISSING, dataclass, field, fields, is_dataclass
 from pathlib import Path
 
@@ -58,7 +59,13 @@ def _field(metadata, default):
     return field(default=default, metadata=metadata)
 
 
-def quantity(unit, check="positive", doc="", default=MISSING, typical=None):
+def quantity(
+    unit: str,
+    check: str = "positive",
+    doc: str = "",
+    default: object = MISSING,
+    typical: tuple[float, float] | None = None,
+) -> dataclasses.Field:
     """A dataclass field holding a real number with a unit, a range check and a typical range.
 
     Parameters
@@ -74,23 +81,75 @@ def quantity(unit, check="positive", doc="", default=MISSING, typical=None):
     typical : tuple of float, optional
         ``(low, high)``, the range engineers use; a valid value outside it warns. Zero is
         always typical where it is admissible (it means none, off or the default).
+
+    Returns
+    -------
+    dataclasses.Field
+        With metadata ``unit``, ``check``, ``doc`` and ``typical``.
     """
     return _field({"unit": unit, "check": check, "doc": doc, "typical": typical}, default)
 
 
-def integer(check="count", doc="", typical=None):
-    """A dataclass field holding an integer (see :func:`quantity` for ``typical``)."""
+def integer(
+    check: str = "count", doc: str = "", typical: tuple[float, float] | None = None
+) -> dataclasses.Field:
+    """A dataclass field holding an integer (required: integer fields have no default).
+
+    Parameters
+    ----------
+    check : str
+        Admissible range: ``count`` (>= 1) or ``nonnegative``.
+    doc : str
+        What the number is.
+    typical : tuple of float, optional
+        ``(low, high)``, as for :func:`quantity`; the high end may be ``math.inf``.
+
+    Returns
+    -------
+    dataclasses.Field
+        With metadata ``unit`` (``"-"``), ``check``, ``doc``, ``type`` (``int``) and
+        ``typical``.
+    """
     meta = {"unit": "-", "check": check, "doc": doc, "type": int, "typical": typical}
     return field(metadata=meta)
 
 
-def flag(doc="", default=MISSING):
-    """A dataclass field holding a boolean."""
+def flag(doc: str = "", default: object = MISSING) -> dataclasses.Field:
+    """A dataclass field holding a boolean.
+
+    Parameters
+    ----------
+    doc : str
+        What the flag switches on.
+    default : bool, optional
+        Makes the field optional (in TOML too).
+
+    Returns
+    -------
+    dataclasses.Field
+        With metadata ``unit`` (``"-"``), ``check``, ``doc`` and ``type`` (``bool``).
+    """
     return _field({"unit": "-", "check": "any", "doc": doc, "type": bool}, default)
 
 
-def choice(options, doc="", default=MISSING):
-    """A dataclass field holding one of a few strings."""
+def choice(options: Iterable[str], doc: str = "", default: object = MISSING) -> dataclasses.Field:
+    """A dataclass field holding one of a few strings.
+
+    Parameters
+    ----------
+    options : iterable of str
+        The allowed values.
+    doc : str
+        What the choice selects (and what each option means).
+    default : str, optional
+        Makes the field optional (in TOML too).
+
+    Returns
+    -------
+    dataclasses.Field
+        With metadata ``unit`` (``"-"``), ``options`` (a tuple), ``doc`` and ``type``
+        (``str``).
+    """
     return _field({"unit": "-", "options": tuple(options), "doc": doc, "type": str}, default)
 
 
@@ -99,7 +158,7 @@ def _unit(meta):
     return "" if meta["unit"] == "-" else f" {meta['unit']}"
 
 
-def show(value, limit=60):
+def show(value: object, limit: int = 60) -> str:
     """A short one-line ``repr`` of ``value`` for messages.
 
     Parameters
@@ -112,6 +171,8 @@ def show(value, limit=60):
     Returns
     -------
     str
+        ``repr(value)`` on one line (runs of white space as one space), at most ``limit``
+        characters.
     """
     try:
         text = " ".join(repr(value).split())
@@ -120,14 +181,36 @@ def show(value, limit=60):
     return text if len(text) <= limit else text[: limit - 3] + "..."
 
 
-def number_text(value):
-    """``5e6``, ``0.01``, ``150``: a number in a few characters."""
+def number_text(value: float) -> str:
+    """``5e6``, ``0.01``, ``150``: a number in a few characters.
+
+    Parameters
+    ----------
+    value : float
+        The number.
+
+    Returns
+    -------
+    str
+        ``format(value, "g")`` without the ``+`` and leading zeros of its exponent.
+    """
     text = f"{value:g}"
     return text.replace("e+0", "e").replace("e+", "e").replace("e-0", "e-")
 
 
-def range_text(meta):
-    """The admissible values of a field, in a few characters (for tables)."""
+def range_text(meta: Mapping[str, object]) -> str:
+    """The admissible values of a field, in a few characters (for tables).
+
+    Parameters
+    ----------
+    meta : mapping
+        The field's metadata (see :func:`field_info`).
+
+    Returns
+    -------
+    str
+        ``> 0``, ``[0, 1)``, ``integer >= 1``, ``true | false``, ``rk4 | newmark``...
+    """
     if "options" in meta:
         return " | ".join(meta["options"])
     if meta.get("type") is bool:
@@ -136,8 +219,20 @@ def range_text(meta):
     return f"integer {text}" if meta.get("type") is int else text
 
 
-def typical_text(meta):
-    """``5e6 to 5e9 N/m (or 0)``: the typical range of a numeric field; empty for others."""
+def typical_text(meta: Mapping[str, object]) -> str:
+    """``5e6 to 5e9 N/m (or 0)``: the typical range of a numeric field; empty for others.
+
+    Parameters
+    ----------
+    meta : mapping
+        The field's metadata (see :func:`field_info`).
+
+    Returns
+    -------
+    str
+        ``low to high unit``, with ``(or 0)`` when zero is admissible but below the range;
+        empty for a field without a typical range.
+    """
     typical = meta.get("typical")
     if typical is None:
         return ""
@@ -356,7 +451,12 @@ _SPAN_DAMPING = _damping_fields()
 
 @dataclass(frozen=True, kw_only=True)
 class Beam(_Params):
-    """A uniform simply supported Euler-Bernoulli beam (bridge girder or rail)."""
+    """A uniform simply supported Euler-Bernoulli beam (bridge girder or rail).
+
+    Every field is a number or a choice described by its metadata (unit, admissible and
+    typical range, ``doc``; see :func:`field_info`). ``rayleigh_f1 < rayleigh_f2`` is
+    required when both are set.
+    """
 
     _ORDER = (("rayleigh_f1", "rayleigh_f2", True),)
 
@@ -370,7 +470,17 @@ class Beam(_Params):
 
 @dataclass(frozen=True, kw_only=True)
 class Bridge(_Params):
-    """Two bridge beams, one under each rail, of one span."""
+    """Two bridge beams, one under each rail, of one span.
+
+    The numeric fields are described by their metadata (see :func:`field_info`).
+
+    Attributes
+    ----------
+    right : Beam
+        The girder under the right rail.
+    left : Beam
+        The girder under the left rail.
+    """
 
     length: float = quantity("m", doc="span L", typical=_SPAN)
     modes: int = integer(
@@ -382,7 +492,11 @@ class Bridge(_Params):
 
 @dataclass(frozen=True, kw_only=True)
 class Span(_Params):
-    """A single simply supported beam, for the 2-D validation cases."""
+    """A single simply supported beam, for the 2-D validation cases.
+
+    Every field is described by its metadata (see :func:`field_info`);
+    ``rayleigh_f1 < rayleigh_f2`` is required when both are set.
+    """
 
     _ORDER = (("rayleigh_f1", "rayleigh_f2", True),)
 
@@ -405,7 +519,14 @@ class Track(_Params):
     """Ballasted track under one rail: rail, pad, sleeper, ballast, subgrade.
 
     Point values act per sleeper (per rail seat); the model smears them into
-    continuous layers by dividing by the sleeper spacing.
+    continuous layers by dividing by the sleeper spacing. The numeric fields are
+    described by their metadata (see :func:`field_info`).
+
+    Attributes
+    ----------
+    rail : Beam
+        The rail: its rigidity, mass per length and damping (its span and modes are the
+        bridge's).
     """
 
     rail: Beam = None
@@ -435,7 +556,10 @@ _HEIGHT = (0.1, 5.0)  # m above rail
 
 @dataclass(frozen=True, kw_only=True)
 class Body(_Params):
-    """A rigid body: mass, principal moments of inertia about its centre of gravity."""
+    """A rigid body: mass, principal moments of inertia about its centre of gravity.
+
+    Every field is described by its metadata (see :func:`field_info`).
+    """
 
     mass: float = quantity("kg", doc="mass", typical=(100.0, 1.5e5))
     Ix: float = quantity("kg m^2", doc="roll inertia", typical=_INERTIA)
@@ -454,7 +578,10 @@ _SUSPENSION_C = (1e2, 1e6)  # N s/m per side
 
 @dataclass(frozen=True, kw_only=True)
 class Suspension(_Params):
-    """One suspension stage, per side: a spring-damper in each of x, y, z."""
+    """One suspension stage, per side: a spring-damper in each of x, y, z.
+
+    Every field is described by its metadata (see :func:`field_info`).
+    """
 
     kz: float = quantity("N/m", doc="vertical stiffness per side", typical=_SUSPENSION_K)
     cz: float = quantity(
@@ -478,7 +605,24 @@ class Suspension(_Params):
 
 @dataclass(frozen=True, kw_only=True)
 class Car(_Params):
-    """A car: car body, two bogies, four wheelsets, two suspension stages."""
+    """A car: car body, two bogies, four wheelsets, two suspension stages.
+
+    The spacings are described by their metadata (see :func:`field_info`);
+    ``axle_semi_spacing < bogie_semi_spacing`` is required.
+
+    Attributes
+    ----------
+    body : Body
+        The car body.
+    bogie : Body
+        Each of the two bogies.
+    wheelset : Body
+        Each of the four wheelsets (no pitch: ``Iy`` may be 0).
+    primary : Suspension
+        Between each bogie and its two wheelsets.
+    secondary : Suspension
+        Between the car body and each bogie.
+    """
 
     _ORDER = (("axle_semi_spacing", "bogie_semi_spacing", False),)
 
@@ -498,7 +642,10 @@ class Car(_Params):
 
 @dataclass(frozen=True, kw_only=True)
 class Contact(_Params):
-    """Wheel-rail contact: linearised Hertz spring vertically, a spring laterally."""
+    """Wheel-rail contact: linearised Hertz spring vertically, a spring laterally.
+
+    Every field is described by its metadata (see :func:`field_info`).
+    """
 
     hertz_G: float = quantity(
         "m/N^(2/3)", doc="Hertz constant G of delta = G P^(2/3)", typical=(1e-8, 2e-7)
@@ -517,7 +664,15 @@ class Contact(_Params):
 
 @dataclass(frozen=True, kw_only=True)
 class Train(_Params):
-    """Identical cars in a row."""
+    """Identical cars in a row.
+
+    ``cars`` and ``gap`` are described by their metadata (see :func:`field_info`).
+
+    Attributes
+    ----------
+    car : Car
+        The car, repeated ``cars`` times.
+    """
 
     car: Car = None
     cars: int = integer(doc="number of cars", typical=(1, 200))
@@ -530,7 +685,11 @@ class Train(_Params):
 
 @dataclass(frozen=True, kw_only=True)
 class Irregularity(_Params):
-    """Random vertical track irregularity after the paper's Eq. 14 (one profile per rail)."""
+    """Random vertical track irregularity after the paper's Eq. 14 (one profile per rail).
+
+    Every field is described by its metadata (see :func:`field_info`);
+    ``wavelength_min < wavelength_max`` is required. See :mod:`ttbis_core.irregularity`.
+    """
 
     _ORDER = (("wavelength_min", "wavelength_max", False),)
 
@@ -554,14 +713,20 @@ _VEHICLE_C = (1e2, 1e7)  # N s/m
 
 @dataclass(frozen=True, kw_only=True)
 class MovingForce(_Params):
-    """A constant vertical force (Fryba's moving load)."""
+    """A constant vertical force (Fryba's moving load).
+
+    ``force`` is described by its metadata (see :func:`field_info`).
+    """
 
     force: float = quantity("N", doc="the moving force", typical=(1e3, 1e7))
 
 
 @dataclass(frozen=True, kw_only=True)
 class SprungMass(_Params):
-    """Biggs' one-axle sprung mass: a mass on a spring-damper riding the beam."""
+    """Biggs' one-axle sprung mass: a mass on a spring-damper riding the beam.
+
+    Every field is described by its metadata (see :func:`field_info`).
+    """
 
     mass: float = quantity("kg", doc="sprung mass M_v", typical=(10.0, 1e6))
     k: float = quantity("N/m", doc="suspension stiffness", typical=_VEHICLE_K)
@@ -570,7 +735,10 @@ class SprungMass(_Params):
 
 @dataclass(frozen=True, kw_only=True)
 class RigidBeamVehicle(_Params):
-    """Yang & Wu's two-axle suspended rigid beam: bounce and pitch on two suspensions."""
+    """Yang & Wu's two-axle suspended rigid beam: bounce and pitch on two suspensions.
+
+    Every field is described by its metadata (see :func:`field_info`).
+    """
 
     mass: float = quantity("kg", doc="mass of the rigid beam", typical=(100.0, 2e6))
     pitch_inertia: float = quantity("kg m^2", doc="pitch inertia", typical=(1e2, 1e9))
@@ -584,7 +752,29 @@ class RigidBeamVehicle(_Params):
 # --------------------------------------------------------------------------- scenario
 @dataclass(frozen=True, kw_only=True)
 class Scenario(_Params):
-    """Everything one passage needs. Vary it with :func:`ttbis_core.with_overrides`."""
+    """Everything one passage needs. Vary it with :func:`ttbis_core.with_overrides`.
+
+    The run settings (``speed``, ``dt``, ``duration``, ``method``, ``output_every``) and the
+    switches (``gravity``, ``geometric_stiffness``, ``with_track``) are described by their
+    metadata (see :func:`field_info`).
+
+    Attributes
+    ----------
+    case : str
+        Name of the case the scenario was loaded from (the file's stem by default); not
+        used by the model.
+    bridge : Bridge or Span
+        Two girders (3-D train) or a single span (2-D validation vehicles).
+    track : Track or None
+        The ballasted track; None for the 2-D cases. Used when ``with_track`` is true, its
+        rail also without it (fixed to the girders).
+    vehicle : Train or MovingForce or SprungMass or RigidBeamVehicle
+        What crosses the bridge.
+    contact : Contact or None
+        Wheel-rail contact of a train; None for the 2-D vehicles.
+    irregularity : Irregularity or None
+        Track irregularity; None (or ``enabled = false``) for smooth rails.
+    """
 
     case: str = ""
     # speed: crawling runs (static response) to beyond the fastest trains, covering the
@@ -607,21 +797,54 @@ class Scenario(_Params):
     irregularity: Irregularity | None = None
 
     @property
-    def is_3d(self):
+    def is_3d(self) -> bool:
         """True for the full train on two rails and two bridge beams."""
         return isinstance(self.vehicle, Train)
 
 
-def field_info(obj, name):
-    """Metadata (unit, check, doc) of field ``name`` of a parameter dataclass."""
+def field_info(obj: object, name: str) -> dict[str, object]:
+    """Metadata (unit, check, doc) of field ``name`` of a parameter dataclass.
+
+    Parameters
+    ----------
+    obj : dataclass instance or class
+        A parameter dataclass, e.g. a :class:`Track`.
+    name : str
+        One of its fields.
+
+    Returns
+    -------
+    dict
+        A copy of the field's metadata: ``unit``, ``doc`` and ``check`` or ``options``,
+        and ``type`` and ``typical`` where set; empty for a nested or plain field.
+
+    Raises
+    ------
+    KeyError
+        When ``obj`` has no field ``name``.
+    """
     for f in fields(obj):
         if f.name == name:
             return dict(f.metadata)
     raise KeyError(name)
 
 
-def flatten(obj, prefix=""):
-    """Flatten a nested parameter dataclass into ``{dotted.name: value}``."""
+def flatten(obj: object, prefix: str = "") -> dict[str, object]:
+    """Flatten a nested parameter dataclass into ``{dotted.name: value}``.
+
+    Parameters
+    ----------
+    obj : dataclass instance
+        A parameter dataclass, e.g. a :class:`Scenario`.
+    prefix : str
+        Put in front of every name (``"vehicle.car."`` for the fields of a car).
+
+    Returns
+    -------
+    dict
+        ``{dotted field path: value}`` for every field that does not hold a dataclass
+        (``None`` for an absent part such as ``track`` of a 2-D case).
+    """
     out = {}
     for f in fields(obj):
         value = getattr(obj, f.name)

@@ -27,12 +27,19 @@ under it, and ``d(delta)/dt`` including the convective part ``v dw/dx``.
 from __future__ import annotations
 
 import math
+from collections.abc import Iterable
+from typing import TYPE_CHECKING
 
 import numpy as np
 import pandas as pd
 from scipy.integrate import solve_ivp
 
 from .params import Bridge, MovingForce, RigidBeamVehicle, Span, SprungMass
+
+if TYPE_CHECKING:
+    from numpy.typing import ArrayLike
+
+    from .params import Scenario
 
 GRAVITY = 9.81  # m/s^2, the value the model uses
 
@@ -48,7 +55,7 @@ __all__ = [
 
 
 # --------------------------------------------------------------------------- helpers
-def output_times(scenario):
+def output_times(scenario: Scenario) -> np.ndarray:
     """Times (s) at which :func:`ttbis_core.simulate` stores the history of ``scenario``.
 
     Parameters
@@ -127,7 +134,7 @@ def _free_mode(q1, dq1, omega, zeta, tau):
     return decay * (q1 * np.cos(wd * tau) + (dq1 + zeta * omega * q1) / wd * np.sin(wd * tau))
 
 
-def fryba_modal(scenario, t=None):
+def fryba_modal(scenario: Scenario, t: ArrayLike | None = None) -> np.ndarray:
     """Modal coordinates ``q_i(t)`` of the moving-force case, in closed form.
 
     While the force ``P`` is on the span (``0 <= t <= L / v``), each mode obeys
@@ -166,7 +173,7 @@ def fryba_modal(scenario, t=None):
     return out
 
 
-def fryba_midspan(scenario, t=None):
+def fryba_midspan(scenario: Scenario, t: ArrayLike | None = None) -> np.ndarray:
     """Mid-span deflection (m, downward) of a beam crossed by a constant force.
 
     Closed form with the scenario's number of modes (see :func:`fryba_modal`),
@@ -190,7 +197,9 @@ def fryba_midspan(scenario, t=None):
     return q @ _midspan_shape(q.shape[1])
 
 
-def moving_force_amplification(scenario, speeds, samples=4001):
+def moving_force_amplification(
+    scenario: Scenario, speeds: ArrayLike, samples: int = 4001
+) -> np.ndarray:
     """Dynamic amplification of the moving force: peak over static mid-span deflection.
 
     The peak is taken over the forced phase and the free vibration until the
@@ -224,13 +233,28 @@ def moving_force_amplification(scenario, speeds, samples=4001):
 
 
 # --------------------------------------------------------------------------- statics
-def beam_rigidity(scenario, side="right"):
+def beam_rigidity(scenario: Scenario, side: str = "right") -> float:
     """Flexural rigidity (N m^2) of the beam whose static deflection the loads cause.
 
-    The single span's ``EI``; for the two-beam bridge, the girder's under ``side``
-    plus the rail's without track (the rail is fixed to the girder), the girder's
-    alone with track (the rail's own bending, about 3e-4 of the girder's, is
-    neglected: the layers pass the loads on to the girder).
+    Parameters
+    ----------
+    scenario : Scenario
+        A single-span or a two-beam scenario.
+    side : str
+        ``"right"`` or ``"left"`` girder of a two-beam bridge (ignored for a single span).
+
+    Returns
+    -------
+    float
+        The single span's ``EI``; for the two-beam bridge, the girder's under ``side``
+        plus the rail's without track (the rail is fixed to the girder), the girder's
+        alone with track (the rail's own bending, about 3e-4 of the girder's, is
+        neglected: the layers pass the loads on to the girder).
+
+    Raises
+    ------
+    ValueError
+        For a bridge of another type.
     """
     bridge = scenario.bridge
     if isinstance(bridge, Span):
@@ -243,7 +267,12 @@ def beam_rigidity(scenario, side="right"):
     return EI
 
 
-def static_midspan(scenario, loads_positions, side="right", modes=None):
+def static_midspan(
+    scenario: Scenario,
+    loads_positions: Iterable[tuple[float, float]],
+    side: str = "right",
+    modes: int | None = None,
+) -> float:
     """Static mid-span deflection (m, downward) of the span under point loads.
 
     Uses the influence line ``P x (3 L^2 - 4 x^2) / (48 EI)`` for ``x <= L / 2``
@@ -351,7 +380,12 @@ def _frame(t, columns):
     return pd.DataFrame(columns, index=pd.Index(t, name="time"))
 
 
-def sprung_mass(scenario, rtol=1e-10, t=None, convective=True):
+def sprung_mass(
+    scenario: Scenario,
+    rtol: float = 1e-10,
+    t: ArrayLike | None = None,
+    convective: bool = True,
+) -> pd.DataFrame:
     """Biggs' sprung mass crossing the modal beam, solved independently with DOP853.
 
     The equations, written by hand from the model's definitions: beam modes
@@ -410,7 +444,12 @@ def sprung_mass(scenario, rtol=1e-10, t=None, convective=True):
     )
 
 
-def rigid_beam(scenario, rtol=1e-10, t=None, convective=True):
+def rigid_beam(
+    scenario: Scenario,
+    rtol: float = 1e-10,
+    t: ArrayLike | None = None,
+    convective: bool = True,
+) -> pd.DataFrame:
     """Yang & Wu's two-axle suspended rigid beam, solved independently with DOP853.
 
     Bounce ``z`` (down) and pitch ``theta`` (nose up) of a rigid beam of mass

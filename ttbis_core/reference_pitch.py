@@ -41,6 +41,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 import pandas as pd
@@ -48,6 +49,11 @@ from scipy.integrate import solve_ivp
 from scipy.linalg import eigh
 
 from .params import Bridge, Train
+
+if TYPE_CHECKING:
+    from numpy.typing import ArrayLike
+
+    from .params import Beam, Car, Contact, Scenario
 
 GRAVITY = 9.81  # m/s^2
 
@@ -82,7 +88,7 @@ __all__ = [
 
 
 # --------------------------------------------------------------------------- statics
-def static_wheel_load(car):
+def static_wheel_load(car: Car) -> float:
     """Static load (N) of one wheel on rigid track.
 
     Parameters
@@ -98,7 +104,7 @@ def static_wheel_load(car):
     return (car.body.mass + 2.0 * car.bogie.mass + 4.0 * car.wheelset.mass) * GRAVITY / 8.0
 
 
-def contact_stiffness(load, contact):
+def contact_stiffness(load: float, contact: Contact) -> float:
     """Vertical stiffness (N/m) of a wheel-rail contact at ``load``.
 
     Parameters
@@ -121,7 +127,7 @@ def contact_stiffness(load, contact):
     return 1.5 * load ** (1.0 / 3.0) / G
 
 
-def preload_pitch_stiffness(car):
+def preload_pitch_stiffness(car: Car) -> dict[str, float]:
     """Geometric pitch stiffness (N m/rad, per side) of the static suspension loads.
 
     A spring of static compression ``N`` pushes on a body with the dead load
@@ -192,7 +198,7 @@ def _masses(car):
     return np.array(full) / 2.0
 
 
-def pitch_matrices(scenario):
+def pitch_matrices(scenario: Scenario) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Mass, stiffness and damping matrices of the half car (suspension only).
 
     The stiffness and damping are the columns of the suspension's generalized
@@ -221,7 +227,7 @@ def pitch_matrices(scenario):
     return np.diag(_masses(car)), K, C
 
 
-def pitch_frequencies(scenario):
+def pitch_frequencies(scenario: Scenario) -> np.ndarray:
     """Undamped natural frequencies (Hz) of the half car on rigid track.
 
     Each wheel rests on its contact spring ``k_H`` (see :func:`contact_stiffness`) on
@@ -267,7 +273,7 @@ def _check_symmetric(scenario):
         raise ValueError("the pitch-plane reference assumes a smooth track (irregularity off)")
 
 
-def modal_damping_ratios(girder, omega):
+def modal_damping_ratios(girder: Beam, omega: np.ndarray) -> np.ndarray:
     """Damping ratio of each beam mode.
 
     ``constant`` (the default): the girder's ratio ``zeta`` in every mode.
@@ -377,7 +383,7 @@ class _Passage:
         return sorted(edges)
 
 
-def output_times(scenario):
+def output_times(scenario: Scenario) -> np.ndarray:
     """The times (s) at which :func:`ttbis_core.simulate` stores its history.
 
     Parameters
@@ -412,7 +418,7 @@ def _integrate(passage, n_state, t, rtol):
     return out
 
 
-def half_car(scenario, rtol=1e-10, t=None):
+def half_car(scenario: Scenario, rtol: float = 1e-10, t: ArrayLike | None = None) -> pd.DataFrame:
     """The car's pitch plane crossing the modal beam, solved independently with DOP853.
 
     Parameters

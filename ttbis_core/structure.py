@@ -15,6 +15,7 @@ track as continuing past the bridge (see README, "What the paper says").
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -22,10 +23,24 @@ from .damping import modal_ratios
 from .params import Bridge, Span
 from .vehicles import SIDES
 
+if TYPE_CHECKING:
+    from .assembly import Assembler
+    from .params import Scenario
+
 
 @dataclass(frozen=True)
 class Structure:
-    """Handles of the beams: ``contact[side]`` carries the wheels, ``probes`` are reported."""
+    """Handles of the beams: ``contact[side]`` carries the wheels, ``probes`` are reported.
+
+    Attributes
+    ----------
+    contact : tuple of BeamHandle
+        The beam each rail's wheels run on, right then left (one entry for a single span):
+        the rail with track, the girder (with the rail's rigidity and mass) without it.
+    probes : dict
+        ``{output name: BeamHandle}`` of the beams reported at mid-span
+        (``bridge.right.mid``, ``rail.left.mid``... or ``bridge.mid``).
+    """
 
     contact: tuple  # BeamHandle per side (one entry for a single span)
     probes: dict  # output name -> BeamHandle, reported at mid-span
@@ -52,8 +67,27 @@ def _track_side(asm, name, girder, track, length, modes):
     return rail
 
 
-def add_structure(asm, scenario):
-    """Add the beams of the scenario's bridge (and track) to the assembler."""
+def add_structure(asm: Assembler, scenario: Scenario) -> Structure:
+    """Add the beams of the scenario's bridge (and track) to the assembler.
+
+    Parameters
+    ----------
+    asm : Assembler
+        Receives the beams and the layers between them.
+    scenario : Scenario
+        Its ``bridge`` (a :class:`~ttbis_core.params.Span` or a
+        :class:`~ttbis_core.params.Bridge`), ``track`` and ``with_track``.
+
+    Returns
+    -------
+    Structure
+        The beams the wheels run on and the beams reported.
+
+    Raises
+    ------
+    TypeError
+        For a bridge of another type.
+    """
     bridge = scenario.bridge
     L, n = bridge.length, bridge.modes
     if isinstance(bridge, Span):

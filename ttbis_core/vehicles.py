@@ -11,16 +11,49 @@ train is at ``x = 0``, the bridge entrance, and the train moves towards +x.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
 
 from .assembly import RIGID_DOFS, WHEELSET_DOFS
 from .params import MovingForce, RigidBeamVehicle, SprungMass, Train
+
+if TYPE_CHECKING:
+    from .assembly import Assembler
+    from .params import Car, Contact, Scenario
 
 SIDES = (("right", +1.0), ("left", -1.0))
 
 
 @dataclass
 class WheelContact:
-    """A wheel-rail (or load-beam) contact point moving with the vehicle."""
+    """A wheel-rail (or load-beam) contact point moving with the vehicle.
+
+    Attributes
+    ----------
+    name : str
+        Output name of its force (``contact0.1.right``, ``contact.1``...).
+    e : list of (int, float)
+        ``(dof, coefficient)`` pairs: the vehicle's displacement at the contact,
+        downward; empty for a moving force.
+    x0 : float
+        Position along the track at ``t = 0`` (m); the contact is at ``x0 + v t``.
+    k : float
+        Contact stiffness (N/m); 0 for a prescribed force. The statics replace it by
+        the linearised Hertz stiffness when the scenario's contact stiffness is 0.
+    c : float
+        Contact damping (N s/m).
+    side : int
+        0: right rail or single beam; 1: left rail.
+    preload : float
+        Static contact force ``P0`` (N, compression positive), filled in by the statics.
+    fixed_force : bool
+        True: ``preload`` is a prescribed force, not from the statics.
+    extra : dict
+        Filled in by the assembly: ``beam``, the handle of the beam under the contact.
+    body : BodyHandle or None
+        The rigid body whose point is in contact (a wheelset), if any.
+    point : tuple of float
+        That point, from the body's centre of gravity (m).
+    """
 
     name: str
     e: list  # (dof, coefficient): vehicle displacement at the contact, downward
@@ -35,8 +68,19 @@ class WheelContact:
     point: tuple = (0.0, 0.0, 0.0)  # that point, from the body's centre of gravity
 
 
-def car_centre_spacing(train):
-    """Distance between the centres of successive cars (m)."""
+def car_centre_spacing(train: Train) -> float:
+    """Distance between the centres of successive cars (m).
+
+    Parameters
+    ----------
+    train : Train
+        The train.
+
+    Returns
+    -------
+    float
+        First to last axle of one car plus the ``gap`` between cars.
+    """
     car = train.car
     return 2.0 * (car.bogie_semi_spacing + car.axle_semi_spacing) + train.gap
 
@@ -60,8 +104,31 @@ def _suspension(asm, upper, upper_height, lower, lower_height, x_upper, stage):
         asm.add_spring(upper, (x_upper, y, 0.0), lower, (0.0, y, 0.0), "x", stage.kx, stage.cx)
 
 
-def add_car(asm, car, k, x_centre, contact, g):
-    """One 31-DOF car; returns its eight wheel contacts."""
+def add_car(
+    asm: Assembler, car: Car, k: int, x_centre: float, contact: Contact, g: float
+) -> list[WheelContact]:
+    """One 31-DOF car: body and two bogies with five DOFs each, four wheelsets with four.
+
+    Parameters
+    ----------
+    asm : Assembler
+        Receives the bodies, the suspensions and the lateral wheel-rail springs.
+    car : Car
+        The car's parameters.
+    k : int
+        Number of the car in the train (names its DOFs: ``car{k}``, ``bogie{k}.1``...).
+    x_centre : float
+        Position of the car's centre along the track at ``t = 0`` (m).
+    contact : Contact
+        Wheel-rail contact: vertical and lateral stiffness.
+    g : float
+        Gravity (m/s^2).
+
+    Returns
+    -------
+    list of WheelContact
+        Its eight wheel contacts, wheelset by wheelset, right wheel first.
+    """
     lb, lw = car.bogie_semi_spacing, car.axle_semi_spacing
     body = asm.add_body(f"car{k}", car.body, RIGID_DOFS, g)
     contacts = []
@@ -91,8 +158,25 @@ def add_car(asm, car, k, x_centre, contact, g):
     return contacts
 
 
-def add_train(asm, train, contact, g):
-    """Identical cars in a row, the first axle of car 0 at x = 0."""
+def add_train(asm: Assembler, train: Train, contact: Contact, g: float) -> list[WheelContact]:
+    """Identical cars in a row, the first axle of car 0 at x = 0.
+
+    Parameters
+    ----------
+    asm : Assembler
+        Receives the cars.
+    train : Train
+        The car and how many, and the gap between cars.
+    contact : Contact
+        Wheel-rail contact.
+    g : float
+        Gravity (m/s^2).
+
+    Returns
+    -------
+    list of WheelContact
+        The wheel contacts of every car, car 0 first.
+    """
     car = train.car
     lead = car.bogie_semi_spacing + car.axle_semi_spacing
     pitch = car_centre_spacing(train)
@@ -102,8 +186,19 @@ def add_train(asm, train, contact, g):
     return contacts
 
 
-def train_length(vehicle):
-    """Distance from the first to the last axle (m)."""
+def train_length(vehicle: Train | MovingForce | SprungMass | RigidBeamVehicle) -> float:
+    """Distance from the first to the last axle (m).
+
+    Parameters
+    ----------
+    vehicle : Train or MovingForce or SprungMass or RigidBeamVehicle
+        Any vehicle.
+
+    Returns
+    -------
+    float
+        0 for a single-axle vehicle (moving force, sprung mass).
+    """
     if isinstance(vehicle, Train):
         car = vehicle.car
         one = 2.0 * (car.bogie_semi_spacing + car.axle_semi_spacing)
@@ -113,19 +208,65 @@ def train_length(vehicle):
     return 0.0
 
 
-def add_moving_force(asm, vehicle, g):
-    """Fryba's constant moving force: a contact with no vehicle DOFs."""
+def add_moving_force(asm: Assembler, vehicle: MovingForce, g: float) -> list[WheelContact]:
+    """Fryba's constant moving force: a contact with no vehicle DOFs.
+
+    Parameters
+    ----------
+    asm : Assembler
+        Not used: the force adds no DOFs (kept for a common signature).
+    vehicle : MovingForce
+        The force.
+    g : float
+        Not used: the force is given, not a weight.
+
+    Returns
+    -------
+    list of WheelContact
+        One contact whose ``preload`` is the prescribed force.
+    """
     return [WheelContact("contact.1", [], 0.0, 0.0, preload=vehicle.force, fixed_force=True)]
 
 
-def add_sprung_mass(asm, vehicle, g):
-    """Biggs' sprung mass: the suspension is the contact element itself (massless wheel)."""
+def add_sprung_mass(asm: Assembler, vehicle: SprungMass, g: float) -> list[WheelContact]:
+    """Biggs' sprung mass: the suspension is the contact element itself (massless wheel).
+
+    Parameters
+    ----------
+    asm : Assembler
+        Receives the bounce DOF ``vehicle.bounce``.
+    vehicle : SprungMass
+        Mass, suspension stiffness and damping.
+    g : float
+        Gravity (m/s^2).
+
+    Returns
+    -------
+    list of WheelContact
+        One contact with the suspension's stiffness and damping.
+    """
     dof = asm.add_dof("vehicle.bounce", vehicle.mass, vehicle.mass * g)
     return [WheelContact("contact.1", [(dof, 1.0)], 0.0, vehicle.k, vehicle.c)]
 
 
-def add_rigid_beam(asm, vehicle, g):
-    """Yang & Wu's suspended rigid beam: bounce and pitch on two axle suspensions."""
+def add_rigid_beam(asm: Assembler, vehicle: RigidBeamVehicle, g: float) -> list[WheelContact]:
+    """Yang & Wu's suspended rigid beam: bounce and pitch on two axle suspensions.
+
+    Parameters
+    ----------
+    asm : Assembler
+        Receives the DOFs ``vehicle.bounce`` and ``vehicle.pitch``.
+    vehicle : RigidBeamVehicle
+        Mass, pitch inertia, suspensions and axle spacing.
+    g : float
+        Gravity (m/s^2).
+
+    Returns
+    -------
+    list of WheelContact
+        The front axle's contact (at ``x = 0``) and the rear axle's, each with its
+        suspension's stiffness and damping.
+    """
     bounce = asm.add_dof("vehicle.bounce", vehicle.mass, vehicle.mass * g)
     pitch = asm.add_dof("vehicle.pitch", vehicle.pitch_inertia)
     half = vehicle.axle_spacing / 2.0
@@ -136,8 +277,29 @@ def add_rigid_beam(asm, vehicle, g):
     return contacts
 
 
-def add_vehicle(asm, scenario, g):
-    """Dispatch on the vehicle type of the scenario."""
+def add_vehicle(asm: Assembler, scenario: Scenario, g: float) -> list[WheelContact]:
+    """Add the scenario's vehicle, whatever its type, to the assembler.
+
+    Parameters
+    ----------
+    asm : Assembler
+        Receives the vehicle's DOFs and elements.
+    scenario : Scenario
+        Its ``vehicle`` (and ``contact``, for a train).
+    g : float
+        Gravity (m/s^2).
+
+    Returns
+    -------
+    list of WheelContact
+        The vehicle's contacts (see :func:`add_train`, :func:`add_moving_force`,
+        :func:`add_sprung_mass`, :func:`add_rigid_beam`).
+
+    Raises
+    ------
+    TypeError
+        For a vehicle of another type.
+    """
     v = scenario.vehicle
     if isinstance(v, Train):
         return add_train(asm, v, scenario.contact, g)
