@@ -3,11 +3,13 @@
 The full sweep is 298 passages of the ``paper`` case: speeds 2-150 m/s in steps of 1 m/s, with
 and without the track, 10 s each. ``--quick`` thins the speeds to every 10 m/s (30 passages).
 
-Run as ``python benchmarks/bench_sweep.py [--quick]``.
+Run as ``python benchmarks/bench_sweep.py [--quick]``. The progress bars are drawn only
+when they go to a terminal; redirected to a file, the output is the summary table alone.
 """
 
 import argparse
 import os
+import sys
 import time
 import warnings
 
@@ -30,7 +32,11 @@ def parse_args(argv=None):
     parser.add_argument(
         "--workers", type=int, default=None, help="processes for the parallel run (default all)"
     )
-    parser.add_argument("--no-progress", action="store_true", help="no progress bars")
+    parser.add_argument(
+        "--no-progress",
+        action="store_true",
+        help="no progress bars (the default when they would not go to a terminal)",
+    )
     return parser.parse_args(argv)
 
 
@@ -38,6 +44,16 @@ def speed_grid(quick):
     """The swept parameters: speed x with_track."""
     speeds = list(range(2, 151, 10 if quick else 1))
     return {"speed": [float(v) for v in speeds], "with_track": [True, False]}
+
+
+def show_progress(refused, stream=None):
+    """Whether to draw progress bars: not when refused, nor where they would not be seen.
+
+    tqdm draws on stderr and redraws in place; in a file or a pipe every redraw would stay as
+    a line of its own.
+    """
+    stream = sys.stderr if stream is None else stream
+    return not refused and stream.isatty()
 
 
 def warm_up(base):
@@ -79,7 +95,7 @@ def main(argv=None):
     args = parse_args(argv)
     base = tt.load_case("paper", {"duration": args.duration})
     grid = speed_grid(args.quick)
-    progress = not args.no_progress
+    progress = show_progress(args.no_progress)
     load = os.getloadavg()[0] if hasattr(os, "getloadavg") else float("nan")
     warm_up(base)
     *serial, serial_table = timed(base, grid, map, progress)

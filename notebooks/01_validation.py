@@ -36,6 +36,7 @@ from ttbis_core import (
     reference,
     reference_pitch,
     report,
+    studies,
     widgets,
 )
 
@@ -232,11 +233,11 @@ figures.save_figure(fig, "fig05d_pitch_plane")
 # %%
 biggs_length = cases["biggs"].bridge.length
 biggs_columns = ["bridge.mid", "vehicle.bounce", "vehicle.bounce.acc"]
-biggs_plot = plotting.versus_reference(reference.sprung_mass, biggs_columns)
 panel = widgets.Panel(
     "biggs",
     [widgets.slider("speed", cases["biggs"].speed, 10.0, 100.0, 0.5, description="speed (m/s)")],
-    plot=biggs_plot,
+    compute=lambda sc: studies.reference_solution_pair(sc, reference.sprung_mass),
+    draw=lambda runs: plotting.versus_reference(runs, biggs_columns),
     peaks=biggs_columns,
     transforms={"speed": lambda v: {"speed": v, "duration": biggs_length / v + 0.1}},
 )
@@ -247,7 +248,8 @@ panel
 
 # %%
 fast = {"speed": 60.0, "duration": biggs_length / 60.0 + 0.1}
-fig = biggs_plot(widgets.cached_simulate(tt.load_case("biggs", fast)), fast)
+runs = studies.reference_solution_pair(tt.load_case("biggs", fast), reference.sprung_mass)
+fig = plotting.versus_reference(runs, biggs_columns)
 figures.save_figure(fig, "fig05c_sprung_mass_60ms")
 
 # %% [markdown]
@@ -304,7 +306,7 @@ for name, ours, ref, columns in (
             f"{name}: peak {c}",
             peaks.loc["ref", c],
             peaks.loc["ours", c],
-            plotting.unit(c),
+            plotting.unit(c, ours),
             "same equations",
         )
         for c in columns

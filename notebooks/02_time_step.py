@@ -19,7 +19,7 @@ import numpy as np
 import pandas as pd
 
 import ttbis_core as tt
-from ttbis_core import figures, notebook, plotting, report, widgets
+from ttbis_core import figures, notebook, plotting, report, studies, widgets
 
 session = notebook.setup()
 
@@ -57,7 +57,7 @@ stiff = {
     "TTBIS, contact 1.2e8 N/m": {"contact.stiffness": 1.2e8},
     "TBI, contact 1.2e8 N/m": {"with_track": False, "contact.stiffness": 1.2e8},
 }
-limits = plotting.stability_table({name: tt.load_case("paper", ov) for name, ov in stiff.items()})
+limits = studies.stability_table({name: tt.load_case("paper", ov) for name, ov in stiff.items()})
 limits
 
 # %% [markdown]
@@ -90,7 +90,7 @@ dts = [1e-4, 2.5e-4, 5e-4, 9e-4, limit]
 
 def at(speed, dt, **more):
     every = max(1, round(1e-3 / dt))
-    return widgets.cached_simulate(
+    return studies.cached_simulate(
         tt.load_case("paper", {"speed": speed, "dt": dt, "output_every": every, **more})
     )
 
@@ -163,7 +163,7 @@ errors = {}
 for name, speed in (("50 km/h", slow), ("300 km/h", fast)):
     dev = {dt: plotting.deviation(at(speed, dt), reference_runs[speed], columns) for dt in conv_dts}
     for c in columns:
-        errors[f"{plotting.label(c).rsplit(' (', 1)[0]}, {name}"] = np.array(
+        errors[f"{reference_runs[speed].output(c).label}, {name}"] = np.array(
             [dev[dt].loc[c, "relative_error"] for dt in conv_dts]
         )
 orders = pd.Series(
@@ -208,16 +208,14 @@ figures.save_figure(fig, "fig09d_newmark_1e-2")
 # each panel. The `dt` slider stops just below the stability limit.
 
 # %%
-step_plot = plotting.time_step_pair(
-    reference_dt=1e-4, columns=columns, window=plotting.passage_window
-)
 panel = widgets.Panel(
     "paper",
     [
         widgets.slider("dt", sc.dt, 1e-4, 9e-4, 5e-5, description="dt (s)", fmt=".2e"),
         widgets.slider("speed", sc.speed, 5.0, 150.0, 1.0, description="speed (m/s)"),
     ],
-    plot=step_plot,
+    compute=lambda sc: studies.time_step_pair(sc, reference_dt=1e-4),
+    draw=lambda runs: plotting.time_step_comparison(runs, columns, window=plotting.passage_window),
     peaks=columns,
 )
 panel
@@ -227,7 +225,8 @@ panel
 
 # %%
 near = {"dt": 9e-4, "speed": sc.speed}
-fig = step_plot(widgets.cached_simulate(tt.load_case("paper", near)), near)
+runs = studies.time_step_pair(tt.load_case("paper", near), reference_dt=1e-4)
+fig = plotting.time_step_comparison(runs, columns, window=plotting.passage_window)
 figures.save_figure(fig, "fig09c_rk4_near_limit")
 
 # %% [markdown]

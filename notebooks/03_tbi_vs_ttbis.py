@@ -43,7 +43,7 @@ plotting.parameter_table(sc, ["vehicle."])
 # ## The two passages
 
 # %%
-runs = plotting.track_pair(widgets.cached_simulate(sc), {})
+runs = studies.track_pair(sc)
 crossing = plotting.crossing_time(sc)
 peaks = plotting.peak_table(
     runs,
@@ -88,8 +88,9 @@ panel = widgets.Panel(
         widgets.slider("speed", sc.speed, 2.0, 150.0, 1.0, description="speed (m/s)"),
         widgets.slider("track.kp", 1.0, 0.1, 10.0, 0.1, description="pad stiffness / 1.2e8 N/m"),
     ],
-    plot=plotting.with_and_without_track(
-        ["car0.bounce", "car0.bounce.acc", "bridge.right.mid"], window=plotting.passage_window
+    compute=studies.track_pair,
+    draw=lambda runs: plotting.track_comparison(
+        runs, ["car0.bounce", "car0.bounce.acc", "bridge.right.mid"], window=plotting.passage_window
     ),
     peaks=["car0.bounce", "car0.bounce.acc", "car0.sway", "bridge.right.mid"],
     transforms={"track.kp": lambda factor: {"track.kp": factor * kp}},
@@ -273,7 +274,7 @@ sources = {
 }
 sway = pd.DataFrame(
     {
-        name: widgets.cached_simulate(tt.load_case("paper", ov)).peaks()[
+        name: studies.cached_simulate(tt.load_case("paper", ov)).peaks()[
             ["car0.sway", "car0.roll", "car0.sway.acc", "car0.roll.acc"]
         ]
         for name, ov in sources.items()

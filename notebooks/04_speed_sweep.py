@@ -93,13 +93,14 @@ plotting.peak_table(contact, studies.PANEL + ["car0.sway.acc", "car0.pitch.acc"]
 panel = widgets.Panel(
     "paper",
     [widgets.slider("speed", 83, 2, 150, 1, description="speed (m/s)")],
-    studies.sweep_panel(table, "speed", studies.PANEL, marks=marks),
+    compute=studies.track_pair,
+    draw=lambda runs: plotting.sweep_panel(runs, table, "speed", studies.PANEL, marks=marks),
     peaks=studies.PANEL,
 )
 panel
 
 # %%
-fig = studies.snapshot(panel)
+fig = panel.snapshot()
 figures.save_figure(fig, "fig14_speed_panel")
 
 # %% [markdown]
@@ -108,7 +109,7 @@ figures.save_figure(fig, "fig14_speed_panel")
 # Vertical (bounce) and lateral (sway) displacement and acceleration of the car body.
 
 # %%
-fig = studies.plot_sweep(table, "speed", studies.CAR_BODY, marks=marks)
+fig = plotting.plot_sweep(table, "speed", studies.CAR_BODY, marks=marks)
 figures.save_figure(fig, "fig14_speed_car_body")
 
 # %% [markdown]
@@ -120,7 +121,7 @@ figures.save_figure(fig, "fig14_speed_car_body")
 # ## Fig. 15: car-body rotations against speed
 
 # %%
-fig = studies.plot_sweep(table, "speed", studies.ROTATION, marks=marks)
+fig = plotting.plot_sweep(table, "speed", studies.ROTATION, marks=marks)
 figures.save_figure(fig, "fig15_speed_rotation")
 
 # %% [markdown]
@@ -129,7 +130,7 @@ figures.save_figure(fig, "fig15_speed_rotation")
 # ## Fig. 16: bridge midpoints against speed
 
 # %%
-fig = studies.plot_sweep(table, "speed", studies.BRIDGE, marks=marks)
+fig = plotting.plot_sweep(table, "speed", studies.BRIDGE, marks=marks)
 figures.save_figure(fig, "fig16_speed_bridge")
 
 # %% [markdown]

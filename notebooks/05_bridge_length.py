@@ -118,21 +118,24 @@ studies.warning_counts(table)
 panel = widgets.Panel(
     "paper",
     [widgets.slider("bridge.length", 50, 5, 150, 1, description="span L (m)")],
-    studies.sweep_panel(table, "bridge.length", studies.PANEL, marks=marks),
+    compute=studies.track_pair,
+    draw=lambda runs: plotting.sweep_panel(
+        runs, table, "bridge.length", studies.PANEL, marks=marks
+    ),
     peaks=studies.PANEL,
     transforms={"bridge.length": studies.StableDt("bridge.length")},
 )
 panel
 
 # %%
-fig = studies.snapshot(panel)
+fig = panel.snapshot()
 figures.save_figure(fig, "fig20_span_panel")
 
 # %% [markdown]
 # ## Fig. 20-21: peaks against the span
 
 # %%
-fig = studies.plot_sweep(table, "bridge.length", studies.CAR_BODY, marks=marks)
+fig = plotting.plot_sweep(table, "bridge.length", studies.CAR_BODY, marks=marks)
 figures.save_figure(fig, "fig20_span_car_body")
 
 # %% [markdown]
@@ -147,7 +150,7 @@ figures.save_figure(fig, "fig20_span_car_body")
 # motion comes from the irregularity alone.
 
 # %%
-fig = studies.plot_sweep(table, "bridge.length", studies.ROTATION, marks=marks)
+fig = plotting.plot_sweep(table, "bridge.length", studies.ROTATION, marks=marks)
 figures.save_figure(fig, "fig21_span_rotation")
 
 # %% [markdown]
@@ -156,7 +159,7 @@ figures.save_figure(fig, "fig21_span_rotation")
 # growth of the sag of a bridge that keeps its cross-section:
 
 # %%
-fig = studies.plot_sweep(table, "bridge.length", studies.BRIDGE, marks=marks)
+fig = plotting.plot_sweep(table, "bridge.length", studies.BRIDGE, marks=marks)
 figures.save_figure(fig, "fig21_span_bridge")
 
 # %% [markdown]

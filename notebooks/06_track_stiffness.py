@@ -126,7 +126,8 @@ panel = widgets.Panel(
         widgets.slider("track.kp", 1.0, 0.1, 10.0, 0.1, description="k_p / 1.2e8 N/m"),
         widgets.slider("track.kb", 1.0, 0.1, 10.0, 0.1, description="k_b / 2.4e8 N/m"),
     ],
-    studies.versus_reference(studies.CAR_BODY, reference, label="reference k_p, k_b"),
+    compute=lambda sc: studies.reference_setting_pair(sc, reference, label="reference k_p, k_b"),
+    draw=lambda runs: plotting.setting_versus_reference(runs, studies.CAR_BODY),
     peaks=["car0.bounce", "car0.bounce.acc", "car0.sway"],
     base={"dt": studies.panel_dt([{**factors["track.kp"](10.0), **factors["track.kb"](10.0)}])},
     transforms=factors,
@@ -134,7 +135,7 @@ panel = widgets.Panel(
 panel
 
 # %%
-fig = studies.snapshot(panel)
+fig = panel.snapshot()
 figures.save_figure(fig, "fig22_track_panel")
 
 # %% [markdown]

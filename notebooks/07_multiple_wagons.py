@@ -54,7 +54,7 @@ studies.contact_loss(trains)
 # %%
 speed = train.scenario.speed
 title = f"motor car and four wagons at {speed * 3.6:.0f} km/h ({speed:.1f} m/s), with track"
-fig = plotting.histories(studies.per_car(train), studies.CAR_BODY, ncols=2, tmax=4.0, title=title)
+fig = plotting.histories(plotting.per_car(train), studies.CAR_BODY, ncols=2, tmax=4.0, title=title)
 figures.save_figure(fig, "fig24_wagons_car_body")
 
 # %%
@@ -67,7 +67,7 @@ studies.car_peaks(train, "bounce")
 # wagons, as in the paper: it arrives when the bridge swings back up.
 
 # %%
-fig = plotting.histories(studies.per_car(train), ["car0.pitch", "car0.roll"], tmax=4.0)
+fig = plotting.histories(plotting.per_car(train), ["car0.pitch", "car0.roll"], tmax=4.0)
 figures.save_figure(fig, "fig25_wagons_rotation")
 
 # %% [markdown]
@@ -83,7 +83,7 @@ bridge = studies.wagon_table(trains)
 bridge
 
 # %%
-fig = studies.wagon_bars(bridge)
+fig = plotting.wagon_bars(bridge)
 figures.save_figure(fig, "fig26_wagons_bridge_peaks")
 
 # %% [markdown]
@@ -125,14 +125,14 @@ studies.loading_frequencies(train.scenario).T
 panel = widgets.Panel(
     "paper",
     [widgets.slider("cars", 5, 1, 8, 1, description="cars", integer=True)],
-    studies.train_panel(),
+    draw=plotting.train_panel,
     peaks=["car0.bounce", "bridge.right.mid"],
     base={"dt": studies.panel_dt([{"cars": 8}])},
 )
 panel
 
 # %%
-fig = studies.snapshot(panel)
+fig = panel.snapshot()
 figures.save_figure(fig, "fig24_wagons_panel")
 
 # %% [markdown]

@@ -1,6 +1,8 @@
 """The command line: ``python -m ttbis_core run`` output and its user errors."""
 
+import argparse
 import csv
+import errno
 import importlib
 import os
 import subprocess
@@ -334,3 +336,105 @@ def test_run_peaks_only_and_max_seconds(tmp_path):
     )
     assert slow.returncode == 2
     assert len(slow.stderr.strip().splitlines()) == 1 and "budget" in slow.stderr
+
+
+# --------------------------------------------------------------------------- sweep subcommand
+def _store_rows(path):
+    """The data rows of a sweep's store file, as dicts."""
+    with open(path, newline="", encoding="utf-8") as handle:
+        return list(csv.DictReader(handle))
+
+
+def test_sweep_subcommand_on_any_parser(tmp_path, capsys):
+    parser = argparse.ArgumentParser()
+    cli.add_sweep_parser(parser.add_subparsers(dest="command"))
+    out = tmp_path / "t.csv"
+    args = parser.parse_args(
+        ["sweep", "--case", "moving-force", "--grid", "speed=20,30", "--set", "duration=1.0"]
+        + ["--workers", "1", "--outputs", "bridge.*", "--out", str(out), "--no-progress"]
+    )
+    assert cli.execute(args) == 0
+    assert len(_store_rows(out)) == 2 and capsys.readouterr().err == ""
+    args = parser.parse_args(["sweep", "--case", "moving-force", "--set", "nope=1"])
+    assert cli.execute(args) == 2
+    assert len(capsys.readouterr().err.strip().splitlines()) == 1
+
+
+def test_sweep_on_dask_local_and_at_an_address(capsys, tmp_path):
+    from dask.distributed import LocalCluster
+
+    base = tt.load_case("moving-force", {"duration": 0.5})
+    expected = tt.sweep(base, {"speed": [10, 20, 30]}, map=map, progress=False)
+    argv = ["sweep", "--case", "moving-force", "--set", "duration=0.5"]
+    argv += ["--grid", "speed=10:30:10", "--no-progress", "--out"]
+
+    def check(address, out):
+        status, _, err = _main(capsys, *argv, str(out), "--dask", address)
+        # Dask's own notice when another program holds its usual HTTP port
+        err = [line for line in err if "Port 8787 is already in use" not in line]
+        assert status == 0 and err == [], err
+        rows = _store_rows(out)
+        assert [row["hash"] for row in rows] == expected["hash"].tolist()
+        peaks = [float(row["peak.bridge.mid"]) for row in rows]
+        assert peaks == expected["peak.bridge.mid"].tolist()
+
+    check("local", tmp_path / "local.csv")
+    cluster = LocalCluster(
+        n_workers=1, threads_per_worker=1, host="127.0.0.1", dashboard_address=None
+    )
+    with cluster:
+        check(cluster.scheduler_address, tmp_path / "address.csv")
+
+
+def test_sweep_at_an_unreachable_dask_address_is_a_user_error(capsys, no_computation):
+    status, _, err = _main(capsys, "sweep", "--dask", "no-port-here")
+    assert status == 2 and len(err) == 1 and "no-port-here" in err[0], err
+
+
+# --------------------------------------------------------------------------- exit status
+def test_sweep_with_some_or_all_runs_failed(capsys):
+    argv = ["sweep", "--case", "moving-force", "--set", "duration=0.2", "--workers", "1"]
+    status, out, err = _main(capsys, *argv, "--grid", "speed=20,-5", "--no-progress")
+    assert status == 0 and len(out.splitlines()) == 3
+    assert err == ["warning: UserWarning: 1 of 2 runs failed (see the status column)"]
+    status, _, err = _main(capsys, *argv, "--grid", "speed=-5,-6", "--no-progress")
+    assert status == 1 and len(err) == 1, err
+    assert err[0].startswith("error: every run failed; first: ") and "speed" in err[0]
+
+
+@pytest.mark.parametrize(
+    ("raised", "status", "line"),
+    [
+        (OSError(errno.ENOSPC, "No space left on device"), 1, "error: [Errno 28] No space"),
+        (KeyboardInterrupt(), 130, "interrupted; finished runs are kept in the store"),
+        (tt.TTBISError("bad\nvalue"), 2, "error: bad value"),
+    ],
+)
+def test_one_exit_status_policy(capsys, monkeypatch, tmp_path, raised, status, line):
+    def failing(*args, **kwargs):
+        raise raised
+
+    monkeypatch.setattr(importlib.import_module("ttbis_core.sweep"), "sweep", failing)
+    argv = ["sweep", "--case", "moving-force", "--out", str(tmp_path / "s.csv")]
+    got, _, err = _main(capsys, *argv)
+    assert got == status and len(err) == 1 and err[0].startswith(line), err
+    monkeypatch.setattr(importlib.import_module("ttbis_core.simulate"), "simulate", failing)
+    got, _, err = _main(capsys, "run", "--case", "moving-force")
+    assert got == status and len(err) == 1, err
+    assert err[0].startswith("interrupted" if status == 130 else line), err
+
+
+def test_a_malformed_command_line_is_one_line_with_status_2(capsys):
+    with pytest.raises(SystemExit) as stop:
+        cli.main(["sweep", "--workers", "2", "--dask", "local"])
+    assert stop.value.code == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "--dask" in err[0] and "sweep --help" in err[0], err
+
+
+def test_help_lists_the_exit_statuses():
+    text = cli.build_parser().format_help()
+    assert "exit status, the same for every subcommand:" in text
+    for code in ("0", "1", "2", "130"):
+        assert f"\n  {code:<5}" in text, code
+    assert "  2    a user error" in text and "  130  interrupted" in text

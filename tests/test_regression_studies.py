@@ -62,7 +62,7 @@ import pandas as pd
 import pytest
 
 import ttbis_core as tt
-from ttbis_core import modes, paper, plotting, report, studies, widgets
+from ttbis_core import modes, paper, plotting, report, studies
 
 STORE = Path(__file__).resolve().parent / "regression"
 COLUMNS = [
@@ -95,7 +95,7 @@ def table_03():
     sc = tt.load_case("paper")
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", tt.ContactLossWarning)
-        runs = plotting.track_pair(widgets.cached_simulate(sc), {})
+        runs = studies.track_pair(sc)
     crossing = plotting.crossing_time(sc)
     columns = [
         "car0.bounce",

@@ -1,6 +1,5 @@
 """Tests of parameter sweeps: parallel back-ends, failures, progress, store and resume, CLI."""
 
-import argparse
 import csv
 import importlib
 import os
@@ -15,9 +14,7 @@ import pandas as pd
 import pytest
 
 import ttbis_core as tt
-from ttbis_core.sweep import grid_points, parse_grid_spec, parse_value, sweep
-
-sweep_module = importlib.import_module("ttbis_core.sweep")
+from ttbis_core.sweep import executors, grid_points, parse_grid_spec, parse_value, sweep
 
 GRID = {"speed": [10.0, 15.0, 20.0, 25.0, 30.0, 35.0], "bridge.length": [20.0, 30.0]}
 
@@ -251,7 +248,7 @@ def test_dead_worker_is_retried_once_then_recorded(tmp_path, monkeypatch):
     poison = importlib.import_module("sweep_poison")
     values = ["a", "b", "die", "c", "d", "e", "f"]
     done = {}
-    sweep_module._run_own_pool(
+    executors.run_pool(
         poison.run, list(enumerate(values)), 2, lambda i, out: done.setdefault(i, out)
     )
     assert sorted(done) == list(range(len(values)))
@@ -295,7 +292,7 @@ def test_cli_paper(tmp_path):
     ]
     assert all(row["status"] == "ok" for row in rows) and "peak.car0.bounce" in rows[0]
     assert done.stderr.strip().splitlines() == [
-        "ttbis sweep: warning: 2 of 4 runs gave warnings (see the warnings column)"
+        "warning: UserWarning: 2 of 4 runs gave warnings (see the warnings column)"
     ]
 
 
@@ -317,16 +314,43 @@ def test_cli_bad_grid_spec(tmp_path):
     assert len(done.stderr.strip().splitlines()) == 1 and "speed" in done.stderr
 
 
-def test_run_cli_in_process(tmp_path, capsys):
-    parser = argparse.ArgumentParser()
-    sweep_module.add_parser(parser.add_subparsers(dest="command"))
-    out = tmp_path / "t.csv"
-    args = parser.parse_args(
-        ["sweep", "--case", "moving-force", "--grid", "speed=20,30", "--set", "duration=1.0"]
-        + ["--workers", "1", "--outputs", "bridge.*", "--out", str(out), "--no-progress"]
-    )
-    assert args.func(args) == 0
-    assert len(_store_rows(out)) == 2 and capsys.readouterr().err == ""
-    args = parser.parse_args(["sweep", "--case", "moving-force", "--set", "nope=1"])
-    assert sweep_module.run_cli(args) == 2
-    assert len(capsys.readouterr().err.strip().splitlines()) == 1
+def test_unknown_parameter_name_gets_a_suggestion(base):
+    with pytest.raises(tt.ParameterError, match="did you mean 'speed'"):
+        sweep(base, [{"speed": 10.0}, {"sped": 20.0}], map=map, progress=False)
+
+
+def test_store_drops_a_last_line_that_is_not_utf8(base, tmp_path):
+    store = tmp_path / "store.csv"
+    grid = {"speed": [20.0, 30.0]}
+    first = sweep(base, grid, map=map, progress=False, store=store)
+    clean = store.read_bytes()
+    with open(store, "ab") as handle:  # a crash that left bytes of another encoding
+        handle.write(b"35.0,\xff\xfe\x00,ok\n")
+    ran = []
+
+    def counting_map(func, tasks):
+        ran.extend(tasks)
+        return map(func, tasks)
+
+    again = sweep(base, grid, map=counting_map, progress=False, store=store)
+    pd.testing.assert_frame_equal(again, first)
+    assert ran == [] and store.read_bytes() == clean
+
+
+def test_store_skips_an_unreadable_row_inside(base, tmp_path):
+    store = tmp_path / "store.csv"
+    grid = {"speed": [20.0, 30.0]}
+    first = sweep(base, grid, map=map, progress=False, store=store)
+    header, *rows = store.read_bytes().splitlines(keepends=True)
+    store.write_bytes(header + rows[0] + b"\xff\xfe garbage\n" + rows[1])
+    again = sweep(base, {"speed": [20.0, 30.0, 25.0]}, map=map, progress=False, store=store)
+    pd.testing.assert_frame_equal(again.iloc[:2], first)
+    assert [row["speed"] for row in _store_rows(store)] == ["20.0", "30.0", "25.0"]
+
+
+def test_store_refuses_a_file_without_a_readable_header(base, tmp_path):
+    path = tmp_path / "binary.csv"
+    path.write_bytes(b"\x89PNG\r\n\x1a\n\xff\xfe")
+    with pytest.raises(tt.TTBISError, match="not a sweep store"):
+        sweep(base, {"speed": [20.0]}, map=map, progress=False, store=path)
+    assert path.read_bytes() == b"\x89PNG\r\n\x1a\n\xff\xfe"

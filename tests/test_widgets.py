@@ -115,17 +115,20 @@ def simulated_peaks(overrides, names):
     return {name: float(f"{peaks[name]:.6e}") for name in names}
 
 
-def is_cached(overrides):
-    """Tell whether the panels' cache holds the paper case with ``overrides``."""
-    hits = widgets.cached_simulate.cache_info().hits
-    widgets.cached_simulate(tt.load_case("paper", overrides))
-    return widgets.cached_simulate.cache_info().hits == hits + 1
+def is_cached(panel, overrides):
+    """Tell whether the panel's own cache holds the paper case with ``overrides``."""
+    return tt.load_case("paper", overrides) in panel.cache
+
+
+def cache_counts(panel):
+    """Return the panel cache's ``(hits, misses, values)``."""
+    return panel.cache.hits, panel.cache.misses, len(panel.cache)
 
 
 @pytest.fixture(autouse=True)
 def empty_cache():
-    """Start every test with an empty simulation cache."""
-    widgets.cached_simulate.cache_clear()
+    """Start every test with every cache of the package empty."""
+    tt.clear_caches()
 
 
 @pytest.fixture
@@ -170,7 +173,7 @@ def test_a_move_recomputes_and_redraws(panel, name, value, overrides, request, s
     panel = request.getfixturevalue(panel)
     slider(panel, name).value = value
     assert panel.redraws == 2
-    assert is_cached(overrides)
+    assert is_cached(panel, overrides)
     expected = simulated_peaks(overrides, panel.peak_names)
     assert printed_peaks(panel) == pytest.approx(expected, rel=1e-9)
     assert len(shown) == 2 and shown[1] != shown[0]
@@ -189,9 +192,9 @@ def test_a_bad_value_shows_an_error_in_the_panel(track_panel, shown):
 
 def test_an_unchanged_value_does_not_recompute(track_panel, shown):
     """Setting a slider to its current value neither simulates nor redraws."""
-    before = widgets.cached_simulate.cache_info()
+    before = cache_counts(track_panel)
     slider(track_panel, "speed").value = SPEED
-    assert widgets.cached_simulate.cache_info() == before
+    assert cache_counts(track_panel) == before
     assert track_panel.redraws == 1 and len(shown) == 1
 
 
@@ -199,7 +202,45 @@ def test_a_revisited_setting_comes_from_the_cache(track_panel, shown):
     """Moving back to a computed setting redraws the same figure without simulating."""
     speed = slider(track_panel, "speed")
     speed.value = 120.0
-    misses = widgets.cached_simulate.cache_info().misses
+    misses = track_panel.cache.misses
     speed.value = SPEED
-    assert widgets.cached_simulate.cache_info().misses == misses
+    assert track_panel.cache.misses == misses
     assert track_panel.redraws == 3 and shown[2] == shown[0]
+
+
+def test_the_panel_cache_is_bounded_in_bytes(shown):
+    """A panel keeps what it computed up to its bound in bytes; clear_caches empties it."""
+    import matplotlib.pyplot as plt
+
+    one = tt.simulate(PAPER).nbytes
+    panel = widgets.Panel(
+        "paper",
+        [widgets.slider("speed", SPEED, 2.0, 150.0, 1.0)],
+        draw=lambda result: plt.figure(),
+        peaks=["car0.bounce"],
+        max_bytes=int(1.5 * one),
+    )
+    slider(panel, "speed").value = 120.0
+    assert panel.redraws == 2 and len(shown) == 2
+    assert len(panel.cache) == 1 and panel.cache.nbytes <= panel.cache.max_bytes
+    assert is_cached(panel, {"speed": 120.0}) and not is_cached(panel, {"speed": SPEED})
+    tt.clear_caches()
+    assert len(panel.cache) == 0 and panel.cache.nbytes == 0
+
+
+def test_drawing_does_not_simulate(sweep_panel, monkeypatch):
+    """The draw function takes the computed data: redrawing a setting runs no passage."""
+    import matplotlib.pyplot as plt
+
+    from ttbis_core import kernel
+
+    data = sweep_panel.data()
+
+    def refuse(*args, **kwargs):
+        raise AssertionError("a draw function ran a passage")
+
+    monkeypatch.setattr(kernel, "rk4", refuse)
+    monkeypatch.setattr(kernel, "newmark", refuse)
+    plt.close(sweep_panel.draw(data))
+    plt.close(sweep_panel.snapshot())
+    assert sweep_panel.cache.misses == 1

@@ -28,7 +28,7 @@ from .errors import (
 )
 from .limits import TooLargeError
 from .model import System, assemble
-from .simulate import Result, simulate
+from .simulate import Result, clear_caches, simulate
 from .sweep import sweep
 
 __version__ = "0.1.0"
@@ -46,6 +46,7 @@ __all__ = [
     "UnusualValueWarning",
     "__version__",
     "assemble",
+    "clear_caches",
     "load_case",
     "load_file",
     "override_names",

@@ -1,32 +1,66 @@
 """Command line: ``python -m ttbis_core run | modes | params | sweep | figures``.
 
-A thin layer over the Python functions. A user error prints one line to
-stderr and exits with status 2; no traceback. Warnings print as one line each,
-``warning: <Category>: message``, on stderr. Every subcommand reads its
-``NAME=VALUE`` options with :func:`parse_assignments` and checks that its
-``--out`` file can be written before it computes anything.
+A thin layer over the Python functions, and the one place where arguments are parsed.
+Every subcommand reads its ``NAME=VALUE`` options (``--set``, and ``--grid`` of ``sweep``)
+with :func:`parse_assignments`, and checks that its ``--out`` file can be written and that
+the parameters it names exist before it computes anything; an unknown name gets the same
+short "did you mean" in every subcommand. Warnings print after the command as one line
+each, ``warning: <Category>: message``, on stderr; after an error they are appended to
+its line.
+
+Exit status
+-----------
+0
+    success; also a sweep in which some runs failed (a warning says how many, the table's
+    status column says why)
+1
+    a failure that is not the input's: the operating system refused (a full disk, a
+    file that vanished, ...) or every run of a sweep failed; one line on stderr (a bug
+    also ends with 1, with its traceback)
+2
+    a user error: a bad option, case, name or value, an unwritable --out; one line on
+    stderr, no traceback
+130
+    interrupted (Ctrl-C); a sweep's finished runs are kept in its --out store
+
+The policy is the same for every subcommand and applied in one place, :func:`execute`.
 """
 
 from __future__ import annotations
 
 import argparse
+import contextlib
 import csv
 import os
+import re
 import sys
+import textwrap
 import warnings
+from collections.abc import Callable
+from importlib import import_module
 from pathlib import Path
 
-from .cases import CASES, describe, load_case, override_names, provenance, unknown_name_message
-from .errors import ParameterError, TTBISError
-from .sweep import add_parser as add_sweep_parser
-from .sweep import parse_grid_spec, parse_value
-from .sweep import run_cli as run_sweep_cli
+from .cases import CASES, describe, load_case, provenance
+from .errors import TTBISError
+from .sweep import check_names, parse_grid_spec, parse_value
+from .sweep.executors import dask_map
 
 PARAMS_HINT = "every name: python -m ttbis_core params --case NAME"
 COLUMNS = ("name", "value", "unit", "range", "typical", "source", "doc")
 
+EXIT_OK = 0
+EXIT_FAILURE = 1
+EXIT_USAGE = 2
+EXIT_INTERRUPTED = 130
 
-def parse_assignments(items, option="--set", parse=parse_value):
+
+class CommandFailed(Exception):
+    """The command ran but did not succeed (exit status 1), e.g. every run of a sweep failed."""
+
+
+def parse_assignments(
+    items: list[str] | None, option: str = "--set", parse: Callable[[str], object] = parse_value
+) -> dict:
     """Read ``NAME=VALUE`` options, refusing a name given twice.
 
     Parameters
@@ -68,7 +102,7 @@ def parse_assignments(items, option="--set", parse=parse_value):
     return values
 
 
-def check_output(path, option="--out"):
+def check_output(path: str | os.PathLike | None, option: str = "--out") -> None:
     """Refuse an output path that cannot be written, before any computation.
 
     Parameters
@@ -113,6 +147,7 @@ def _scenario(args):
 
 
 def _run(args):
+    """``run``: one passage; prints the peaks, writes the history."""
     from .simulate import simulate
 
     scenario, _ = _scenario(args)
@@ -122,10 +157,11 @@ def _run(args):
     if args.out:
         res.frame.to_csv(args.out, index_label="time")
     print(res.peaks().to_string(float_format=lambda v: f"{v:.6e}"))
-    return 0
+    return EXIT_OK
 
 
 def _modes(args):
+    """``modes``: the bridge's frequencies and critical speeds."""
     from .modes import bridge_modes
 
     scenario, _ = _scenario(args)
@@ -133,7 +169,7 @@ def _modes(args):
     if args.out:
         table.to_csv(args.out, index=False)
     print(table.to_string(index=False))
-    return 0
+    return EXIT_OK
 
 
 def _cell(value, number=lambda v: f"{v:.6g}"):
@@ -170,46 +206,92 @@ def _write_table(rows, path):
 
 
 def _params(args):
+    """``params``: every parameter of a case."""
     scenario, sets = _scenario(args)
     rows = describe(scenario, provenance(args.case), overridden=sets)
     if args.out:
         _write_table(rows, args.out)
     _print_table(rows)
-    return 0
+    return EXIT_OK
 
 
 def _sweep(args):
-    """``sweep``: the checks of ``--set``, ``--grid``, ``--out`` and names first, then the sweep."""
-    fixed = parse_assignments(args.fixed, "--set")
+    """``sweep``: ``--set``, ``--grid``, ``--out`` and the names checked first, then the runs."""
+    fixed = parse_assignments(args.set, "--set")
     grid = parse_assignments(args.grid, "--grid", parse_grid_spec)
+    both = sorted(set(grid) & set(fixed))
+    if both:
+        raise TTBISError(f"{', '.join(both)} given both in --set and --grid")
     check_output(args.out)
     base = load_case(args.case, fixed)
-    valid = set(override_names(base))
-    unknown = [name for name in grid if name not in valid]
-    if unknown:
-        raise ParameterError(unknown_name_message(base, unknown[0]))
-    return run_sweep_cli(args)
+    check_names(base, grid)
+    table = _run_sweep(args, base, grid)
+    if args.out is None:
+        table.to_csv(sys.stdout, index=False)
+    _judge_runs(table)
+    return EXIT_OK
+
+
+def _run_sweep(args, base, grid):
+    """The sweep's table; an interrupt says where the finished runs are."""
+    run = import_module(".sweep", __package__).sweep  # at call time, so it can be replaced
+    try:
+        with _sweep_map(args) as map_spec:
+            return run(
+                base,
+                grid,
+                map=map_spec,
+                outputs=args.outputs,
+                progress=not args.no_progress,
+                store=args.out,
+            )
+    except KeyboardInterrupt:
+        if args.out is None:
+            raise
+        raise KeyboardInterrupt("interrupted; finished runs are kept in the store") from None
+
+
+def _sweep_map(args):
+    """A context giving the ``map`` of the chosen way of running."""
+    if args.dask is not None:
+        return dask_map(args.dask)
+    if args.workers is not None and args.workers < 1:
+        raise TTBISError(f"--workers must be at least 1, got {args.workers}")
+    return contextlib.nullcontext(args.workers)
+
+
+def _judge_runs(table):
+    """Fail when every run failed; warn when some did."""
+    failed = table[table["status"] != "ok"]
+    if len(table) and len(failed) == len(table):
+        first = failed["status"].iloc[0].removeprefix("error: ")
+        raise CommandFailed(f"every run failed; first: {first}")
+    if len(failed):
+        warnings.warn(
+            f"{len(failed)} of {len(table)} runs failed (see the status column)", stacklevel=2
+        )
 
 
 def _figures(args):
+    """``figures``: every notebook, headless."""
     from .figures import regenerate
 
     regenerate(out=args.out)
-    return 0
+    return EXIT_OK
 
 
-def _case_options(parser, out_help):
-    """``--case``, ``--set`` and ``--out``, shared by run, modes and params."""
+def _case_options(parser, out_help, case_help=None, set_help=None):
+    """``--case``, ``--set`` and ``--out``, shared by run, modes, params and sweep."""
     parser.add_argument(
-        "--case", default="paper", help=f"one of {', '.join(CASES)}, or a .toml file"
+        "--case", default="paper", help=case_help or f"one of {', '.join(CASES)}, or a .toml file"
     )
     parser.add_argument(
         "--set",
         action="append",
         metavar="NAME=VALUE",
-        help=f"override a parameter (repeatable; {PARAMS_HINT})",
+        help=set_help or f"override a parameter (repeatable; {PARAMS_HINT})",
     )
-    parser.add_argument("--out", help=out_help)
+    parser.add_argument("--out", metavar="PATH", help=out_help)
 
 
 def _run_options(parser):
@@ -228,9 +310,80 @@ def _run_options(parser):
     )
 
 
-def build_parser():
-    """The argument parser of ``python -m ttbis_core``."""
-    p = argparse.ArgumentParser(prog="python -m ttbis_core", description=__doc__.splitlines()[0])
+def add_sweep_parser(subparsers: argparse._SubParsersAction) -> argparse.ArgumentParser:
+    """Add the ``sweep`` subcommand to an argparse subparsers object.
+
+    Parameters
+    ----------
+    subparsers : argparse._SubParsersAction
+        From ``ArgumentParser.add_subparsers()``.
+
+    Returns
+    -------
+    argparse.ArgumentParser
+        The new subparser; its ``func`` runs the sweep (run it with :func:`execute`).
+    """
+    parser = subparsers.add_parser(
+        "sweep",
+        help="run one passage per grid point and tabulate the peaks",
+        description="Run one passage per grid point and write the peaks as a CSV table. "
+        "With --out the table is also a store: re-running the same command resumes.",
+        epilog=PARAMS_HINT,
+    )
+    _case_options(
+        parser,
+        "CSV table and store (default: stdout)",
+        case_help=f"one of {', '.join(CASES)}, or a .toml file (default paper)",
+        set_help="fixed override applied to every run (repeatable)",
+    )
+    parser.add_argument(
+        "--grid",
+        action="append",
+        default=[],
+        metavar="NAME=SPEC",
+        help="swept parameter; SPEC is start:stop:step (stop included) or a comma list "
+        "(e.g. speed=2:150:1, with_track=true,false); repeat for a product grid",
+    )
+    where = parser.add_mutually_exclusive_group()
+    where.add_argument("--workers", type=int, metavar="N", help="local processes (default all)")
+    where.add_argument(
+        "--dask",
+        metavar="ADDRESS",
+        help="Dask scheduler address, or 'local' for a local cluster on this machine",
+    )
+    parser.add_argument(
+        "--outputs",
+        action="append",
+        metavar="PATTERN",
+        help="output column or glob pattern, e.g. 'car0.*' (repeatable; default all)",
+    )
+    parser.add_argument("--no-progress", action="store_true", help="no progress bar")
+    parser.set_defaults(func=_sweep)
+    return parser
+
+
+class _Parser(argparse.ArgumentParser):
+    """An argument parser whose errors follow the exit-status policy: one line, status 2."""
+
+    def error(self, message):
+        """Print ``error: <message>`` and exit with :data:`EXIT_USAGE`."""
+        self.exit(EXIT_USAGE, f"error: {_one_line(message)} (see {self.prog} --help)\n")
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """The argument parser of ``python -m ttbis_core``.
+
+    Returns
+    -------
+    argparse.ArgumentParser
+        With one subparser per subcommand, each with its handler as ``func``.
+    """
+    p = _Parser(
+        prog="python -m ttbis_core",
+        description=__doc__.splitlines()[0],
+        epilog=exit_status_help(),
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
     sub = p.add_subparsers(dest="command", required=True)
     for name, func, help_, out_help in (
         ("run", _run, "simulate one passage, print the peaks, write the history as CSV", None),
@@ -251,13 +404,37 @@ def build_parser():
     sp = sub.add_parser("figures", help="run every notebook headless and rewrite figures/")
     sp.add_argument("--out", default="figures", help="folder to write to (default: ./figures)")
     sp.set_defaults(func=_figures)
-    add_sweep_parser(sub).set_defaults(func=_sweep)
+    add_sweep_parser(sub)
     return p
+
+
+def exit_status_help() -> str:
+    """The exit statuses of the module documentation, as plain text for ``--help``.
+
+    Returns
+    -------
+    str
+        One paragraph per status, e.g. ``"  2    a user error: ..."``.
+    """
+    section = __doc__.split("Exit status\n-----------\n", 1)[1]
+    lines = ["exit status, the same for every subcommand:"]
+    for code, text in re.findall(r"^(\d+)\n((?:    .*\n)+)", section, flags=re.M):
+        lines.append(
+            textwrap.fill(
+                _one_line(text), width=79, initial_indent=f"  {code:<5}", subsequent_indent=" " * 7
+            )
+        )
+    return "\n".join(lines)
+
+
+def _one_line(text):
+    """``text`` with every run of white space, line ends included, as one space."""
+    return " ".join(str(text).split())
 
 
 def _warning_text(warning):
     """``<Category>: message`` of a recorded warning, on one line."""
-    return f"{warning.category.__name__}: {' '.join(str(warning.message).split())}"
+    return f"{warning.category.__name__}: {_one_line(warning.message)}"
 
 
 def _dispatch(args):
@@ -266,23 +443,33 @@ def _dispatch(args):
         return args.func(args), None
     except BrokenPipeError:  # e.g. piped into head: stop quietly
         os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
-        return 0, None
+        return EXIT_OK, None
     except TTBISError as exc:
-        return 2, f"error: {exc}"
-    except OSError as exc:
-        return 1, f"error: {exc}"
-    except KeyboardInterrupt:
-        return 130, "interrupted"
+        return EXIT_USAGE, f"error: {_one_line(exc)}"
+    except (OSError, CommandFailed) as exc:
+        return EXIT_FAILURE, f"error: {_one_line(exc)}"
+    except KeyboardInterrupt as exc:
+        return EXIT_INTERRUPTED, _one_line(exc) or "interrupted"
 
 
-def main(argv=None):
-    """Entry point; returns the exit status.
+def execute(args: argparse.Namespace) -> int:
+    """Run a parsed command under the exit-status policy of the module documentation.
 
     Warnings are printed after the command, one line each (``warning: <Category>:
-    message``); after a user error only the error line is printed, the warnings that came
+    message``); after an error only the error line is printed, the warnings that came
     before it appended to it.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        From :func:`build_parser` (or any parser with :func:`add_sweep_parser`): the
+        subcommand's handler is ``args.func``.
+
+    Returns
+    -------
+    int
+        The exit status: 0, 1, 2 or 130.
     """
-    args = build_parser().parse_args(argv)
     with warnings.catch_warnings(record=True) as caught:
         status, error = _dispatch(args)
     texts = list(dict.fromkeys(_warning_text(w) for w in caught))
@@ -293,3 +480,19 @@ def main(argv=None):
         after = f" (after warning: {'; '.join(texts)})" if texts else ""
         print(f"{error}{after}", file=sys.stderr)
     return status
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Entry point of ``python -m ttbis_core`` and the ``ttbis`` script.
+
+    Parameters
+    ----------
+    argv : list of str, optional
+        The arguments (default: the process's).
+
+    Returns
+    -------
+    int
+        The exit status (see :func:`execute`); a malformed command line exits with 2.
+    """
+    return execute(build_parser().parse_args(argv))

@@ -16,8 +16,10 @@ from __future__ import annotations
 
 import contextlib
 import time
-from dataclasses import replace
+from collections.abc import Sequence
+from dataclasses import dataclass, replace
 from functools import cached_property, lru_cache
+from typing import TYPE_CHECKING
 
 import numpy as np
 from scipy import linalg, sparse
@@ -27,9 +29,12 @@ from threadpoolctl import ThreadpoolController
 
 from . import irregularity as irr_mod
 from . import kernel
-from .assembly import Assembler, outer_entries, point_force_entries, summed
+from .assembly import ROTATIONS, Assembler, outer_entries, point_force_entries, summed
 from .structure import add_structure
-from .vehicles import add_vehicle, train_length
+from .vehicles import SIDES, add_vehicle, train_length
+
+if TYPE_CHECKING:
+    from .params import Contact, Scenario
 
 GRAVITY = 9.81  # m/s^2
 
@@ -40,15 +45,178 @@ def _blas_pools():
     return ThreadpoolController()
 
 
-def one_blas_thread():
-    """Context manager: BLAS on one thread, for small dense problems where threads contend."""
+def one_blas_thread() -> contextlib.AbstractContextManager:
+    """Context manager: BLAS on one thread, for small dense problems where threads contend.
+
+    Returns
+    -------
+    context manager
+        Limits every BLAS pool of the process to one thread until it exits (from
+        :mod:`threadpoolctl`).
+    """
     return _blas_pools().limit(limits=1)
 
 
-def hertz_stiffness(load, contact):
-    """Linearised Hertz stiffness ``dP/d delta`` at load ``P`` for ``delta = G P^(2/3)``."""
+def hertz_stiffness(load: float, contact: Contact) -> float:
+    """Linearised Hertz stiffness ``dP/d delta`` at load ``P`` for ``delta = G P^(2/3)``.
+
+    Parameters
+    ----------
+    load : float
+        Wheel load ``P`` (N, compression positive).
+    contact : Contact
+        Its ``hertz_G`` and ``wheel_radius`` ``r``: ``G = hertz_G r^-0.149``.
+
+    Returns
+    -------
+    float
+        ``1.5 P^(1/3) / G`` (N/m).
+    """
     G = contact.hertz_G * contact.wheel_radius**-0.149
     return 1.5 * load ** (1.0 / 3.0) / G
+
+
+# ---------------------------------------------------------------------- output declarations
+@dataclass(frozen=True)
+class Channel:
+    """The declaration of one output channel: what a column of ``Result.frame`` holds.
+
+    Plots and tables read a channel's unit and label from here, never from its name.
+
+    Attributes
+    ----------
+    name : str
+        The column name (``car0.bounce``, ``bridge.right.mid.acc``, ``contact0.1.right``).
+    unit : str
+        SI unit as plain text: ``m``, ``rad``, ``m/s^2``, ``rad/s^2``, ``N``.
+    label : str
+        What it is, in words, without the unit (``car body bounce``).
+    quantity : str
+        The kind of quantity: ``displacement``, ``rotation``, ``acceleration``,
+        ``angular acceleration`` or ``force``.
+    """
+
+    name: str
+    unit: str
+    label: str
+    quantity: str
+
+
+#: motions of a rigid body's DOF: their words in a label
+_MOTION_WORDS = {"sway": "sway (lateral)"}
+#: body kinds of the vehicles' DOF names (``car0``, ``bogie0.1``, ``wheelset0.3``) in words
+_BODY_WORDS = {"car": "car body", "bogie": "bogie", "wheelset": "wheelset"}
+
+
+def body_label(body: str) -> str:
+    """The words for a vehicle body of the model, from the name the vehicle builders give it.
+
+    Parameters
+    ----------
+    body : str
+        ``car0``, ``car2``, ``bogie0.1``, ``wheelset0.3`` or ``vehicle`` (2-D vehicles).
+
+    Returns
+    -------
+    str
+        ``car body`` (car 0 of a train), ``car body 2``, ``bogie 0.1``, ``wheelset 0.3``,
+        ``vehicle``.
+    """
+    kind = body.rstrip("0123456789.")
+    number = body[len(kind) :]
+    words = _BODY_WORDS.get(kind, kind)
+    if kind == "car" and number == "0":
+        return words
+    return f"{words} {number}".strip()
+
+
+def dof_output(name: str) -> Channel:
+    """The declaration of a vehicle DOF's displacement channel (``body.motion``).
+
+    Parameters
+    ----------
+    name : str
+        The DOF's name, ``<body>.<motion>`` as :meth:`ttbis_core.assembly.Assembler.add_body`
+        makes it (``car0.bounce``, ``bogie0.1.pitch``, ``vehicle.bounce``).
+
+    Returns
+    -------
+    Channel
+        In rad for a rotation (roll, pitch, yaw), else in m.
+    """
+    body, motion = name.rsplit(".", 1)
+    rotation = motion in ROTATIONS
+    return Channel(
+        name,
+        "rad" if rotation else "m",
+        f"{body_label(body)} {_MOTION_WORDS.get(motion, motion)}",
+        "rotation" if rotation else "displacement",
+    )
+
+
+def acceleration_of(channel: Channel) -> Channel:
+    """The declaration of the acceleration (``<name>.acc``) of a displacement channel.
+
+    Parameters
+    ----------
+    channel : Channel
+        A displacement (m) or rotation (rad) channel.
+
+    Returns
+    -------
+    Channel
+        Unit per second squared, label with ``acc.``.
+    """
+    angular = channel.quantity == "rotation"
+    return Channel(
+        channel.name + ".acc",
+        channel.unit + "/s^2",
+        channel.label + " acc.",
+        "angular acceleration" if angular else "acceleration",
+    )
+
+
+def midspan_output(name: str, beam: str) -> Channel:
+    """The declaration of a beam's mid-span deflection channel.
+
+    Parameters
+    ----------
+    name : str
+        The channel's name (``bridge.right.mid``, ``rail.left.mid``, ``bridge.mid``).
+    beam : str
+        The beam's name (``bridge.right``, ``rail.left``, ``bridge`` for a single span).
+
+    Returns
+    -------
+    Channel
+        In m, downward positive.
+    """
+    layer, _, side = beam.partition(".")
+    label = f"{side} {layer} midpoint" if side else "midspan deflection"
+    return Channel(name, "m", label, "displacement")
+
+
+def contact_output(index: int, contact) -> Channel:
+    """The declaration of a wheel-rail (or load-beam) contact force channel.
+
+    Parameters
+    ----------
+    index : int
+        The contact's position in :attr:`System.contacts`.
+    contact : ttbis_core.vehicles.WheelContact
+        The contact; its ``name`` is the channel's name.
+
+    Returns
+    -------
+    Channel
+        In N, compression positive.
+    """
+    body = getattr(contact.body, "name", None)
+    if body is None:
+        label = f"contact force, axle {index + 1}"
+    else:
+        label = f"contact force, {body_label(body)}, {SIDES[contact.side][0]}"
+    return Channel(contact.name, "N", label, "force")
 
 
 class System:
@@ -60,9 +228,53 @@ class System:
     proportion to the number of cars. Their dense forms :attr:`K0`, :attr:`C0`
     and :attr:`K_geometric` are built on first use. ``setup_times`` holds the
     seconds each stage of the set-up took.
+
+    The equations are ``M q'' + C q' + K q = f0 - sum_c F_c a_c`` (see
+    :mod:`ttbis_core.kernel`), ``M = diag(mass)``, with the state ``X = [q, q']``.
+
+    Parameters
+    ----------
+    scenario : Scenario
+        The scenario to assemble.
+
+    Attributes
+    ----------
+    scenario : Scenario
+        The scenario assembled.
+    setup_times : dict
+        ``{"assembly", "statics", "packing"}``: seconds each stage of the set-up took.
+    structure : Structure
+        Handles of the beams (the wheels' beams and the reported ones).
+    n_structure : int
+        Number of structure DOFs; they come first, the vehicle's follow.
+    contacts : list of WheelContact
+        The wheel-rail contacts, with their preloads and (Hertz) stiffnesses from the
+        statics.
+    names : list of str
+        Name of every DOF, in the order of ``q``.
+    mass : numpy.ndarray
+        Generalized mass of every DOF (the diagonal of ``M``).
+    C : scipy.sparse.csr_matrix
+        Constant damping.
+    K : scipy.sparse.csr_matrix
+        Constant stiffness, elastic plus geometric.
+    K_geometric_sparse : scipy.sparse.csr_matrix
+        Geometric stiffness of the static preloads (zero when the scenario's
+        ``geometric_stiffness`` is off or without gravity).
+    q_static : numpy.ndarray
+        Static displacement of the vehicle on rigid track (zero on structure DOFs, and
+        everywhere without gravity); ``q`` is measured from it.
+    f0 : numpy.ndarray
+        Constant load: the weights less the elastic forces of ``q_static``.
+    outputs : tuple of Channel
+        The declaration (name, unit, label, quantity) of every output channel of the
+        kernels, in order: vehicle DOFs, their accelerations (``.acc``), the mid-span
+        displacements and accelerations of the reported beams, the contact forces.
+    channels : list of str
+        The names of :attr:`outputs`, in the same order.
     """
 
-    def __init__(self, scenario):
+    def __init__(self, scenario: Scenario) -> None:
         self.scenario = scenario
         self.setup_times = {}
         with self._timed("assembly"):
@@ -91,32 +303,32 @@ class System:
 
     # ------------------------------------------------------------------ set-up
     @property
-    def n(self):
+    def n(self) -> int:
         """Number of second-order DOFs."""
         return len(self.names)
 
     @property
-    def x0(self):
+    def x0(self) -> np.ndarray:
         """Initial state ``[q, q']`` (the train at rest in equilibrium, structure unloaded)."""
         return np.zeros(2 * self.n)
 
     @property
-    def t_end(self):
+    def t_end(self) -> float:
         """End time of the passage (s)."""
         return self.scenario.duration
 
     @cached_property
-    def K0(self):
+    def K0(self) -> np.ndarray:
         """Constant stiffness (elastic plus geometric), dense (built on first use)."""
         return self.K.toarray()
 
     @cached_property
-    def C0(self):
+    def C0(self) -> np.ndarray:
         """Constant damping, dense (built on first use)."""
         return self.C.toarray()
 
     @cached_property
-    def K_geometric(self):
+    def K_geometric(self) -> np.ndarray:
         """Geometric stiffness of the static preloads, dense (built on first use)."""
         return self.K_geometric_sparse.toarray()
 
@@ -239,7 +451,8 @@ class System:
             e_coef.reshape(-1),
         )
         self._prof = self._profile_arrays(has_profile)
-        self._probes, self.channels = self._probe_arrays()
+        self._probes, self.outputs = self._probe_arrays()
+        self.channels = [c.name for c in self.outputs]
 
     @cached_property
     def _dense(self):
@@ -265,26 +478,30 @@ class System:
         return (True, start, dx, r, dr)
 
     def _probe_arrays(self):
-        """Output channels as sparse rows over ``[X, dX/dt]`` plus the contact forces."""
+        """Output channels as sparse rows over ``[X, dX/dt]`` plus the contact forces.
+
+        Returns the rows and the :class:`Channel` declaration of every channel, in order.
+        """
         n = self.n
-        rows, names = [], []
+        rows, outputs = [], []
         vehicle = range(self.n_structure, n)
         for i in vehicle:
             rows.append([(i, 1.0)])
-            names.append(self.names[i])
+            outputs.append(dof_output(self.names[i]))
         for i in vehicle:
             rows.append([(3 * n + i, 1.0)])  # dX/dt = [q', q''], q'' of DOF i at 2n + n + i
-            names.append(self.names[i] + ".acc")
+            outputs.append(acceleration_of(outputs[i - self.n_structure]))
         for name, beam in self.structure.probes.items():
             shape = np.sin(np.arange(1, beam.modes + 1) * np.pi / 2.0)
             mid = [(beam.start + i, s) for i, s in enumerate(shape) if s != 0.0]
             rows += [mid, [(3 * n + k, s) for k, s in mid]]
-            names += [name, name + ".acc"]
-        names += [c.name for c in self.contacts]
+            deflection = midspan_output(name, beam.name)
+            outputs += [deflection, acceleration_of(deflection)]
+        outputs += [contact_output(i, c) for i, c in enumerate(self.contacts)]
         ptr = np.cumsum([0] + [len(r) for r in rows]).astype(np.int64)
         idx = np.array([k for r in rows for k, _ in r], dtype=np.int64)
         coef = np.array([v for r in rows for _, v in r], dtype=float)
-        return (ptr, idx, coef), names
+        return (ptr, idx, coef), tuple(outputs)
 
     # ------------------------------------------------------------------ public
     def _geometry_buffers(self):
@@ -301,20 +518,58 @@ class System:
         kernel.derivative(float(t), X, out, force, self._sys, self._contacts, self._prof, geo)
         return out, force
 
-    def rhs(self, t, X):
-        """State-space right-hand side ``dX/dt`` at time ``t`` (for any ODE solver)."""
+    def rhs(self, t: float, X: np.ndarray) -> np.ndarray:
+        """State-space right-hand side ``dX/dt`` at time ``t`` (for any ODE solver).
+
+        Parameters
+        ----------
+        t : float
+            Time (s); the contacts are at ``x0 + speed * t``.
+        X : array_like
+            State ``[q, q']``, length ``2 n``.
+
+        Returns
+        -------
+        numpy.ndarray
+            ``[q', q'']``, length ``2 n``.
+        """
         return self._evaluate(t, X)[0]
 
-    def contact_forces(self, t, X):
-        """Wheel-rail contact forces (N, compression positive) at state ``X``."""
+    def contact_forces(self, t: float, X: np.ndarray) -> np.ndarray:
+        """Wheel-rail contact forces (N, compression positive) at state ``X``.
+
+        Parameters
+        ----------
+        t : float
+            Time (s).
+        X : array_like
+            State ``[q, q']``, length ``2 n``.
+
+        Returns
+        -------
+        numpy.ndarray
+            ``F_c = P0_c + k_c delta_c + c_c d(delta_c)/dt`` for each contact, in the order
+            of :attr:`contacts`.
+        """
         return self._evaluate(t, X)[1]
 
-    def matrices(self, t=0.0):
-        """Dense ``K(t)``, ``C(t)`` and load ``f(t)`` with the contacts where they are at ``t``."""
+    def matrices(self, t: float = 0.0) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Dense ``K(t)``, ``C(t)`` and load ``f(t)`` with the contacts where they are at ``t``.
+
+        Parameters
+        ----------
+        t : float
+            Time (s).
+
+        Returns
+        -------
+        K, C, f : numpy.ndarray
+            ``M q'' + C q' + K q = f`` (see :func:`ttbis_core.kernel.linearization`).
+        """
         geo = self._geometry_buffers()
         return kernel.linearization(float(t), self.n, self._dense, self._contacts, self._prof, geo)
 
-    def sparse_matrices(self, t=0.0):
+    def sparse_matrices(self, t: float = 0.0) -> tuple[sparse.csr_matrix, sparse.csr_matrix]:
         """Sparse ``K(t)`` and ``C(t)`` (CSR): the matrices of :meth:`matrices`, without the load.
 
         Each contact adds ``k a a^T + c a b^T`` to the stiffness and ``c a a^T`` to the
@@ -324,6 +579,16 @@ class System:
         contacts' vectors as the columns of sparse ``A`` and ``B`` that is
         ``K + A diag(k) A^T + A diag(c) B^T``: sparse products, whose cost grows with
         the number of cars.
+
+        Parameters
+        ----------
+        t : float
+            Time (s).
+
+        Returns
+        -------
+        K, C : scipy.sparse.csr_matrix
+            Stiffness and damping at ``t``, without explicit zeros.
         """
         geo = self._geometry_buffers()
         kernel.geometry(float(t), float(self.scenario.speed), self._contacts, self._prof, geo)
@@ -353,8 +618,19 @@ class System:
             for rows, cols, values in (a_terms, b_terms)
         )
 
-    def state_matrix(self, t=0.0):
-        """The first-order state matrix ``A(t)`` of ``dX/dt = A X + b``."""
+    def state_matrix(self, t: float = 0.0) -> np.ndarray:
+        """The first-order state matrix ``A(t)`` of ``dX/dt = A X + b``.
+
+        Parameters
+        ----------
+        t : float
+            Time (s).
+
+        Returns
+        -------
+        numpy.ndarray
+            Dense ``2 n x 2 n``: ``[[0, I], [-M^-1 K(t), -M^-1 C(t)]]``.
+        """
         K, C, _ = self.matrices(t)
         n = self.n
         minv = 1.0 / self.mass
@@ -364,12 +640,22 @@ class System:
         A[n:, n:] = -minv[:, None] * C
         return A
 
-    def sample_times(self, count=4):
+    def sample_times(self, count: int = 4) -> list[float]:
         """Times at which the stability check places the train.
 
         The front axle is put at ``k / count`` of the way from the bridge entrance to
         the point where the last axle leaves it; the configurations do not depend
         on the speed, so neither does the limit when the contacts are undamped.
+
+        Parameters
+        ----------
+        count : int
+            Number of intervals.
+
+        Returns
+        -------
+        list of float
+            ``count + 1`` times (s), from 0 to the last axle's exit.
         """
         sc = self.scenario
         span = sc.bridge.length + train_length(sc.vehicle)
@@ -436,17 +722,17 @@ class System:
         return top
 
     @property
-    def highest_frequency(self):
+    def highest_frequency(self) -> float:
         """Largest eigenvalue modulus ``|lambda|`` of ``A(t)`` over the sample times (rad/s)."""
         return self._stability()[0]
 
     @property
-    def rk4_limit(self):
+    def rk4_limit(self) -> float:
         """Largest time step (s) for which RK4 is stable at every sample time."""
         return self._stability()[1]
 
     @property
-    def accuracy_limit(self):
+    def accuracy_limit(self) -> float | None:
         """Largest RK4 step (s) for converged outputs (:func:`accuracy_step`), or None.
 
         None for large systems, whose stability limit comes from a bound rather
@@ -490,12 +776,26 @@ def _append(terms, row, col, value):
     terms[2].append(value)
 
 
-def profile_extent(scenario, x0):
-    """Stretch of track ``(x_min, x_max)`` that wheels starting at ``x0`` cover in a run."""
+def profile_extent(scenario: Scenario, x0: Sequence[float]) -> tuple[float, float]:
+    """Stretch of track ``(x_min, x_max)`` that wheels starting at ``x0`` cover in a run.
+
+    Parameters
+    ----------
+    scenario : Scenario
+        Its ``speed`` and ``duration``.
+    x0 : sequence of float
+        Positions of the wheels at ``t = 0`` (m).
+
+    Returns
+    -------
+    tuple of float
+        From 1 m behind the rearmost wheel to 1 m beyond where the front wheel is at the
+        end of the run.
+    """
     return min(x0) - 1.0, max(x0) + scenario.speed * scenario.duration + 1.0
 
 
-def top_eigenvalue(A):
+def top_eigenvalue(A: sparse.spmatrix) -> float:
     """Largest eigenvalue of the symmetric sparse matrix ``A``, block by independent block.
 
     The DOFs split into groups that ``A`` does not couple (the connected components
@@ -503,6 +803,17 @@ def top_eigenvalue(A):
     those of the groups' blocks. Blocks of equal size are solved together by
     dense LAPACK; a block larger than :data:`DENSE_BLOCK` by
     :func:`certified_top_eigenvalue`. The cost grows with the number of blocks.
+
+    Parameters
+    ----------
+    A : scipy.sparse matrix or array_like
+        Symmetric.
+
+    Returns
+    -------
+    float
+        The largest eigenvalue (an upper bound proven to within rounding for blocks
+        solved by :func:`certified_top_eigenvalue`).
     """
     A = sparse.csr_matrix(A)
     count, labels = csgraph.connected_components(A, directed=False)
@@ -535,7 +846,7 @@ def _top_of_equal_blocks(A, labels, members, size):
     return float(np.linalg.eigvalsh(blocks)[:, -1].max())
 
 
-def certified_top_eigenvalue(A):
+def certified_top_eigenvalue(A: sparse.spmatrix) -> float:
     """An upper bound, proven to within rounding, of the largest eigenvalue of symmetric ``A``.
 
     Lanczos (:func:`scipy.sparse.linalg.eigsh`) estimates the eigenvalue
@@ -544,6 +855,16 @@ def certified_top_eigenvalue(A):
     with diagonal pivots) with every pivot of ``D`` positive, so no eigenvalue of
     ``A`` exceeds ``mu``. The smallest margin of :data:`CERTIFY_MARGINS` that
     passes is used; if none does, the dense eigenvalues decide.
+
+    Parameters
+    ----------
+    A : scipy.sparse matrix
+        Symmetric, square.
+
+    Returns
+    -------
+    float
+        ``mu``, or the largest dense eigenvalue when no margin is proven.
     """
     n = A.shape[0]
     theta = splinalg.eigsh(A, k=1, which="LA", return_eigenvectors=False, tol=1e-12)[0]
@@ -574,7 +895,7 @@ def _positive_definite(A):
 PHASE_TOLERANCE = 0.01
 
 
-def accuracy_step(lam, duration, tolerance=PHASE_TOLERANCE):
+def accuracy_step(lam: np.ndarray, duration: float, tolerance: float = PHASE_TOLERANCE) -> float:
     """Largest RK4 step whose accumulated phase error stays within ``tolerance`` in every mode.
 
     RK4 advances a mode of frequency ``omega`` with a relative phase error of about
@@ -586,6 +907,21 @@ def accuracy_step(lam, duration, tolerance=PHASE_TOLERANCE):
     these within ``tolerance``: a worst case, which assumes every mode excited.
     Calibrated on the paper's case (tests/test_convergence.py): at this step every
     reported channel is within 0.5 % of its peak of a run at a quarter of the step.
+
+    Parameters
+    ----------
+    lam : numpy.ndarray
+        Eigenvalues of the state matrix (complex, rad/s); those below ``1e-9`` of the
+        largest modulus are ignored.
+    duration : float
+        Length of the run ``T`` (s).
+    tolerance : float
+        Accumulated phase error allowed (rad).
+
+    Returns
+    -------
+    float
+        The step (s).
     """
     lam = lam[np.abs(lam) > 1e-9 * np.max(np.abs(lam))]
     omega = np.abs(lam)
@@ -594,8 +930,23 @@ def accuracy_step(lam, duration, tolerance=PHASE_TOLERANCE):
     return float(np.min((120.0 * tolerance / radians) ** 0.25 / omega))
 
 
-def rk4_step_limit(lam):
-    """Largest ``dt`` with ``|R(lambda dt)| <= 1`` for RK4's ``R(z) = sum z^k / k!, k <= 4``."""
+def rk4_step_limit(lam: np.ndarray) -> float:
+    """Largest ``dt`` with ``|R(lambda dt)| <= 1`` for RK4's ``R(z) = sum z^k / k!, k <= 4``.
+
+    A mode that grows physically (``Re lambda > 0``) may grow at its own rate
+    ``exp(Re lambda dt)``. The step is found by 60 bisections of ``[0, 4 / max |lambda|]``.
+
+    Parameters
+    ----------
+    lam : numpy.ndarray
+        Eigenvalues of the state matrix (complex, rad/s); those below ``1e-9`` of the
+        largest modulus are ignored.
+
+    Returns
+    -------
+    float
+        The stability limit (s), from below.
+    """
     lam = lam[np.abs(lam) > 1e-9 * np.max(np.abs(lam))]
 
     def stable(dt):
@@ -613,6 +964,17 @@ def rk4_step_limit(lam):
 
 
 @lru_cache(maxsize=32)
-def assemble(scenario):
-    """Assemble a scenario into a :class:`System` (cached per scenario)."""
+def assemble(scenario: Scenario) -> System:
+    """Assemble a scenario into a :class:`System` (cached per scenario).
+
+    Parameters
+    ----------
+    scenario : Scenario
+        The scenario (hashable: the last 32 are cached).
+
+    Returns
+    -------
+    System
+        The same object for an equal scenario while it is cached.
+    """
     return System(scenario)

@@ -1,10 +1,16 @@
-"""Plotting helpers shared by the notebooks.
+"""Plotting helpers shared by the notebooks: they take computed data and draw it.
 
-Every function returns a matplotlib Figure (or a plot function for
-:class:`ttbis_core.widgets.Panel`), so that a notebook cell is one call followed
-by :func:`ttbis_core.figures.save_figure`. Runs are passed as ``{label:
-Result}`` (or ``{label: DataFrame}``), outputs by their column names
-(``car0.bounce``, ``car0.bounce.acc``, ``bridge.right.mid`` ...).
+Every function returns a matplotlib Figure, so that a notebook cell is one call followed
+by :func:`ttbis_core.figures.save_figure`. No function here simulates or solves anything:
+the runs, reference solutions and sweep tables come from :func:`ttbis_core.simulate`,
+:mod:`ttbis_core.studies` and :mod:`ttbis_core.reference`. Runs are passed as ``{label:
+Result}`` (or ``{label: DataFrame}``), outputs by their column names (``car0.bounce``,
+``car0.bounce.acc``, ``bridge.right.mid`` ...).
+
+Units and labels come from the outputs' declarations (:class:`ttbis_core.model.Channel`),
+which a :class:`~ttbis_core.Result` carries in ``result.outputs``; a DataFrame may carry
+them in ``frame.attrs["outputs"]`` (``{name: Channel}``), a sweep table too (its columns
+are ``peak.<name>``, looked up by name).
 
 Sign conventions are the model's: ``x`` forward, ``y`` to the right, ``z``
 downward, so a positive displacement is downward and a positive bounce is the
@@ -13,75 +19,213 @@ car body sinking.
 
 from __future__ import annotations
 
-import re
-from dataclasses import fields, is_dataclass
+import math
+from collections.abc import Callable, Iterable, Mapping, Sequence
+from dataclasses import fields, is_dataclass, replace
+from typing import TYPE_CHECKING
 
 import numpy as np
 import pandas as pd
 from matplotlib.ticker import FuncFormatter
 
+from .model import Channel
 from .params import flatten
 
-# --------------------------------------------------------------------------- labels and tables
+if TYPE_CHECKING:
+    from matplotlib.axes import Axes
+    from matplotlib.figure import Figure
 
-_MOTIONS = {
-    "bounce": ("bounce", "m"),
-    "sway": ("sway (lateral)", "m"),
-    "roll": ("roll", "rad"),
-    "pitch": ("pitch", "rad"),
-    "yaw": ("yaw", "rad"),
+    from .params import Scenario
+    from .simulate import Result
+
+    Run = Result | pd.DataFrame
+
+TBI = "TBI (without track)"
+TTBIS = "TTBIS (with track)"
+MODELS = {False: TBI, True: TTBIS}
+"""The structure models' labels, by ``with_track``."""
+
+# --------------------------------------------------------------------------- declarations
+
+#: prefixes of a sweep table's columns, and how they change a declaration
+_TABLE_PREFIXES = {
+    "peak.": lambda c: replace(c, label="peak " + c.label),
+    "time.": lambda c: replace(c, unit="s", label="time of the peak " + c.label, quantity="time"),
 }
-_ACC_UNITS = {"m": "m/s$^2$", "rad": "rad/s$^2$"}
 
 
-def label(column):
-    """An axis label with unit for an output column, e.g. ``car body bounce (m)``."""
-    acc = column.endswith(".acc")
-    base = column[: -len(".acc")] if acc else column
-    parts = base.split(".")
-    text, unit = base, ""
-    if (
-        re.fullmatch(r"(car|bogie|wheelset)\d+(\.\d+)?", ".".join(parts[:-1]))
-        or parts[0] == "vehicle"
-    ):
-        body = parts[0]
-        if parts[0] == "vehicle":
-            who = "vehicle"
+def declarations(*sources: object) -> dict[str, Channel]:
+    """The output declarations held by ``sources``, by name.
+
+    Parameters
+    ----------
+    *sources
+        Each a :class:`~ttbis_core.Result` (its ``outputs``), a DataFrame with
+        ``attrs["outputs"]``, a mapping ``{name: Channel}``, a sequence of
+        :class:`~ttbis_core.model.Channel`, or a mapping of runs ``{label: Result or
+        DataFrame}``; None and data without declarations add nothing. A later source
+        overrides an earlier one's declaration of the same name.
+
+    Returns
+    -------
+    dict
+        ``{name: Channel}``.
+    """
+    found = {}
+    for source in sources:
+        if source is None:
+            continue
+        if isinstance(source, (pd.DataFrame, pd.Series)):
+            outputs = source.attrs.get("outputs")
         else:
-            kind = re.match(r"[a-z]+", body).group(0)
-            idx = ".".join([body[len(kind) :]] + parts[1:-1])
-            who = {"car": "car body", "bogie": "bogie", "wheelset": "wheelset"}[kind]
-            if kind == "car" and idx == "0":
-                idx = ""
-            who = f"{who} {idx}".strip()
-        motion, unit = _MOTIONS.get(parts[-1], (parts[-1], ""))
-        text = f"{who} {motion}"
-    elif parts[-1] == "mid":
-        if len(parts) == 2:
-            text = "midspan deflection"
-        else:
-            text = f"{parts[1]} {parts[0]} midpoint"
-        unit = "m"
-    elif parts[0].startswith("contact"):
-        car = parts[0][len("contact") :]
-        if car:
-            text = f"contact force car {car}, wheelset {parts[1]}, {parts[2]}"
-        else:
-            text = f"contact force, axle {parts[1]}"
-        unit = "N"
-    text = text.replace("  ", " ").strip()
-    if acc:
-        text += " acc."
-        unit = _ACC_UNITS.get(unit, unit + "/s$^2$" if unit else "")
-    return f"{text} ({unit})" if unit else text
+            outputs = getattr(source, "outputs", None)
+        if outputs is None and isinstance(source, Mapping):
+            values = list(source.values())
+            if values and all(isinstance(v, Channel) for v in values):
+                outputs = values
+            else:
+                for run in values:
+                    found.update(declarations(run))
+                continue
+        if outputs is None and isinstance(source, Sequence) and not isinstance(source, str):
+            outputs = [c for c in source if isinstance(c, Channel)]
+        if isinstance(outputs, Mapping):
+            outputs = outputs.values()
+        for channel in outputs or ():
+            found[channel.name] = channel
+    return found
 
 
-def unit(column):
-    """The unit of an output column as plain text (``m``, ``m/s^2``, ``rad``, ``N``)."""
-    text = label(column)
-    if not text.endswith(")"):
-        return "-"
-    return text.rsplit(" (", 1)[1][:-1].replace("$^2$", "^2")
+def declaration(column: str, outputs: object) -> Channel | None:
+    """The declaration of ``column``, looked up by name, or None when undeclared.
+
+    Parameters
+    ----------
+    column : str
+        An output name (``car0.bounce``), or a sweep table's column (``peak.car0.bounce``,
+        ``time.car0.bounce``): the output's declaration, labelled ``peak ...`` (its unit)
+        or ``time of the peak ...`` (in s).
+    outputs : object
+        Where the declarations are: anything :func:`declarations` reads.
+
+    Returns
+    -------
+    Channel or None
+    """
+    known = outputs if _is_declared(outputs) else declarations(outputs)
+    if column in known:
+        return known[column]
+    for prefix, change in _TABLE_PREFIXES.items():
+        if column.startswith(prefix) and column[len(prefix) :] in known:
+            return change(known[column[len(prefix) :]])
+    return None
+
+
+def _is_declared(outputs):
+    """Whether ``outputs`` is already a ``{name: Channel}`` mapping."""
+    return isinstance(outputs, Mapping) and all(isinstance(c, Channel) for c in outputs.values())
+
+
+def tex_unit(unit: str) -> str:
+    """A plain-text unit for an axis label: ``m/s^2`` becomes ``m/s$^2$``.
+
+    Parameters
+    ----------
+    unit : str
+        As declared (``m``, ``rad/s^2``, ``N``).
+
+    Returns
+    -------
+    str
+        With the exponents in matplotlib's mathtext.
+    """
+    return unit.replace("^2", "$^2$")
+
+
+def label(column: str, outputs: object) -> str:
+    """An axis label with unit for an output column, e.g. ``car body bounce (m)``.
+
+    Parameters
+    ----------
+    column : str
+        An output name or a sweep table's ``peak.<name>`` column.
+    outputs : object
+        The declarations (anything :func:`declarations` reads: a Result, runs, a
+        ``{name: Channel}`` mapping, a table with ``attrs["outputs"]``).
+
+    Returns
+    -------
+    str
+        ``<label> (<unit>)`` from the declaration; the column name itself when the
+        column is not declared.
+    """
+    channel = declaration(column, outputs)
+    if channel is None:
+        return column
+    return f"{channel.label} ({tex_unit(channel.unit)})"
+
+
+def short_label(column: str, outputs: object) -> str:
+    """The words of an output column's label, without the unit (a panel's title).
+
+    Parameters
+    ----------
+    column : str
+        An output name or a sweep table's ``peak.<name>`` column.
+    outputs : object
+        The declarations (see :func:`label`).
+
+    Returns
+    -------
+    str
+        The declared label; the column name when undeclared.
+    """
+    channel = declaration(column, outputs)
+    return column if channel is None else channel.label
+
+
+def unit(column: str, outputs: object) -> str:
+    """The unit of an output column as plain text (``m``, ``m/s^2``, ``rad``, ``N``).
+
+    Parameters
+    ----------
+    column : str
+        An output name or a sweep table's ``peak.<name>`` column.
+    outputs : object
+        The declarations (see :func:`label`).
+
+    Returns
+    -------
+    str
+        The declared unit; ``-`` when the column is not declared.
+    """
+    channel = declaration(column, outputs)
+    return "-" if channel is None else channel.unit
+
+
+def output_table(outputs: object) -> pd.DataFrame:
+    """The declarations as a table: unit, label and quantity of every output.
+
+    Parameters
+    ----------
+    outputs : object
+        A Result, a System's ``outputs``, or anything :func:`declarations` reads.
+
+    Returns
+    -------
+    pandas.DataFrame
+        Indexed by output name: ``unit``, ``label``, ``quantity``.
+    """
+    rows = {
+        c.name: {"unit": c.unit, "label": c.label, "quantity": c.quantity}
+        for c in declarations(outputs).values()
+    }
+    table = pd.DataFrame.from_dict(rows, orient="index", columns=["unit", "label", "quantity"])
+    table.index.name = "output"
+    return table
+
+
+# --------------------------------------------------------------------------- tables
 
 
 def _unit_of(scenario, name):
@@ -98,7 +242,9 @@ def _unit_of(scenario, name):
     return ""
 
 
-def parameter_table(scenario, prefixes=None, exclude=()):
+def parameter_table(
+    scenario: Scenario, prefixes: Iterable[str] | None = None, exclude: Iterable[str] = ()
+) -> pd.DataFrame:
     """The scenario's parameters (value and unit), optionally those starting with ``prefixes``.
 
     Parameters
@@ -116,6 +262,8 @@ def parameter_table(scenario, prefixes=None, exclude=()):
         Indexed by the dotted parameter name (the override name), columns ``value, unit``.
     """
     flat = flatten(scenario)
+    prefixes = None if prefixes is None else list(prefixes)
+    exclude = list(exclude)
     rows = {}
     for name, value in flat.items():
         if prefixes is not None and not any(name == p or name.startswith(p) for p in prefixes):
@@ -133,27 +281,44 @@ def _frame(run):
     return run.frame if hasattr(run, "frame") else run
 
 
-def peak_table(runs, columns):
+def peak_table(runs: Mapping[str, Run], columns: Iterable[str]) -> pd.DataFrame:
     """Peaks ``max |value|`` of ``columns`` for each run (rows: runs).
 
-    A :class:`~ttbis_core.Result` gives its full-resolution peaks, a DataFrame
-    the maximum over its rows.
+    Parameters
+    ----------
+    runs : dict
+        ``{label: Result or DataFrame}``. A :class:`~ttbis_core.Result` gives its
+        full-resolution peaks, a DataFrame the maximum over its rows.
+    columns : iterable of str
+        Output columns.
+
+    Returns
+    -------
+    pandas.DataFrame
+        One row per run, one column per output.
     """
+    columns = list(columns)
     rows = {}
     for name, run in runs.items():
         if hasattr(run, "peaks"):
-            rows[name] = run.peaks()[list(columns)]
+            rows[name] = run.peaks()[columns]
         else:
-            rows[name] = run[list(columns)].abs().max()
+            rows[name] = run[columns].abs().max()
     return pd.DataFrame(rows).T
 
 
-def deviation(frame, reference, columns):
+def deviation(frame: Run, reference: Run, columns: Iterable[str]) -> pd.DataFrame:
     """Largest difference of ``frame`` from ``reference`` per column, and relative to its peak.
 
-    Both are DataFrames (or Results) indexed by time. Times common to both (to
-    1e-9 s) are compared directly; without common times the reference is
-    interpolated linearly onto the frame's times.
+    Times common to both (to 1e-9 s) are compared directly; without common times the
+    reference is interpolated linearly onto the frame's times.
+
+    Parameters
+    ----------
+    frame, reference : Result or pandas.DataFrame
+        Histories indexed by time.
+    columns : iterable of str
+        Output columns present in both.
 
     Returns
     -------
@@ -180,12 +345,25 @@ def deviation(frame, reference, columns):
     return out
 
 
-def run_table(runs, reference, columns):
+def run_table(runs: Mapping[str, Result], reference: Run, columns: Sequence[str]) -> pd.DataFrame:
     """One row per run: method, time step, steps, run time and its errors against ``reference``.
 
-    ``error <column>`` is the largest difference of the history from the
-    reference's (see :func:`deviation`), ``peak error <column>`` the relative
-    difference of the peaks; both are fractions of the reference peak.
+    Parameters
+    ----------
+    runs : dict
+        ``{label: Result}``.
+    reference : Result or pandas.DataFrame
+        The reference history.
+    columns : sequence of str
+        Output columns compared.
+
+    Returns
+    -------
+    pandas.DataFrame
+        Indexed by run: ``method``, ``dt_s``, ``steps``, ``run_time_s``, ``error <column>``
+        (the largest difference of the history from the reference's, see
+        :func:`deviation`) and ``peak error <column>`` (the relative difference of the
+        peaks); both errors are fractions of the reference peak.
     """
     ref_peaks = peak_table({"ref": reference}, columns).loc["ref"]
     rows = {}
@@ -204,31 +382,127 @@ def run_table(runs, reference, columns):
     return out
 
 
-def stability_table(scenarios):
-    """DOFs, highest eigenfrequency and RK4 step limit of each ``{label: scenario}``."""
-    from .model import assemble
+def crossing_time(scenario: Scenario) -> float:
+    """Time (s) at which the last axle leaves the bridge: ``(L + d) / v``.
 
-    rows = {}
-    for name, sc in scenarios.items():
-        system = assemble(sc)
-        rows[name] = {
-            "DOFs": system.n,
-            "highest |lambda| (rad/s)": system.highest_frequency,
-            "as frequency (Hz)": system.highest_frequency / (2.0 * np.pi),
-            "RK4 limit (s)": system.rk4_limit,
-        }
-    out = pd.DataFrame.from_dict(rows, orient="index")
-    out.index.name = "variant"
+    Parameters
+    ----------
+    scenario : Scenario
+        Its bridge length, vehicle and speed.
+
+    Returns
+    -------
+    float
+        ``(L + d) / v`` with ``d`` from the first to the last axle.
+    """
+    from .vehicles import train_length
+
+    return (scenario.bridge.length + train_length(scenario.vehicle)) / scenario.speed
+
+
+def passage_window(scenario: Scenario, after: float = 1.0) -> tuple[float, float]:
+    """``(0, crossing time + after)``, clipped to the run's duration.
+
+    Parameters
+    ----------
+    scenario : Scenario
+        The run's scenario.
+    after : float
+        Seconds shown after the last axle has left the bridge.
+
+    Returns
+    -------
+    tuple of float
+        ``(tmin, tmax)`` in s.
+    """
+    return 0.0, min(scenario.duration, crossing_time(scenario) + after)
+
+
+def per_car(
+    result: Result,
+    motions: Iterable[str] = ("bounce", "sway", "bounce.acc", "sway.acc", "pitch", "roll"),
+) -> dict[str, pd.DataFrame]:
+    """``{car label: DataFrame}`` with columns ``car0.<motion>`` for every car of the train.
+
+    Each car's columns are renamed to car 0's, so :func:`histories` draws one curve per
+    car; each frame carries car 0's declarations in ``attrs["outputs"]``.
+
+    Parameters
+    ----------
+    result : Result
+        A run of a train.
+    motions : iterable of str
+        The car-body motions (``bounce``, ``pitch.acc``...).
+
+    Returns
+    -------
+    dict
+        ``{"motor car": frame, "wagon 1": frame, ...}``.
+    """
+    motions = list(motions)
+    known = declarations(result)
+    out = {}
+    frame = result.frame
+    for k in range(result.scenario.vehicle.cars):
+        cols = {f"car{k}.{m}": f"car0.{m}" for m in motions}
+        part = frame[list(cols)].rename(columns=cols)
+        part.attrs["outputs"] = {c: known[c] for c in cols.values() if c in known}
+        out[car_label(k)] = part
     return out
+
+
+def car_label(k: int) -> str:
+    """``motor car`` for car 0, ``wagon k`` after it.
+
+    Parameters
+    ----------
+    k : int
+        The car's number in the train.
+
+    Returns
+    -------
+    str
+    """
+    return "motor car" if k == 0 else f"wagon {k}"
 
 
 # --------------------------------------------------------------------------- time histories
 
 _STYLES = ("-", "--", "-.", ":")
+#: marks closer than this fraction of the axis range share one label
+MERGE_MARKS = 0.03
+#: marks closer than this fraction of the axis range get their labels at alternating heights
+STAGGER_MARKS = 0.12
 
 
-def mark(ax, x, text=None, height=0.98, ha="right", fontsize=7, lw=0.8):
-    """A dotted vertical line at ``x`` (a critical speed, a crossing time), labelled if ``text``."""
+def mark(
+    ax: Axes,
+    x: float,
+    text: str | None = None,
+    height: float = 0.98,
+    ha: str = "right",
+    fontsize: float = 7,
+    lw: float = 0.8,
+) -> None:
+    """A dotted vertical line at ``x`` (a critical speed, a crossing time), labelled if ``text``.
+
+    Parameters
+    ----------
+    ax : matplotlib.axes.Axes
+        Where to draw.
+    x : float
+        Position in data coordinates.
+    text : str, optional
+        Label, written vertically beside the line.
+    height : float
+        Top of the label, as a fraction of the axes height.
+    ha : str
+        ``right``: the label left of the line; ``left``: right of it.
+    fontsize : float
+        Label size.
+    lw : float
+        Line width.
+    """
     ax.axvline(x, color="0.5", lw=lw, ls=":")
     if text:
         ax.annotate(
@@ -243,34 +517,119 @@ def mark(ax, x, text=None, height=0.98, ha="right", fontsize=7, lw=0.8):
         )
 
 
+def merged_marks(marks: Mapping[str, float], span: float) -> list[tuple[list[float], str]]:
+    """Marks grouped for labelling: marks closer than :data:`MERGE_MARKS` of ``span`` share a label.
+
+    Parameters
+    ----------
+    marks : dict
+        ``{text: x}``, e.g. ``{"R1: 18.1 m/s": 18.1, "L1: 18.7 m/s": 18.7}``.
+    span : float
+        Width of the axis range, in the units of ``x``.
+
+    Returns
+    -------
+    list of (list of float, str)
+        Per group, in increasing ``x``: the positions and one label. Texts that end in
+        the same unit are joined before it (``R1: 18.1, L1: 18.7 m/s``), others with
+        `` / ``.
+    """
+    ordered = sorted(marks.items(), key=lambda m: m[1])
+    groups = []
+    for text, x in ordered:
+        if groups and x - groups[-1][0][-1] < MERGE_MARKS * span:
+            groups[-1][0].append(x)
+            groups[-1][1].append(text)
+        else:
+            groups.append(([x], [text]))
+    out = []
+    for xs, texts in groups:
+        tails = {t.rsplit(" ", 1)[-1] for t in texts}
+        if len(texts) > 1 and len(tails) == 1 and all(" " in t for t in texts):
+            tail = tails.pop()
+            joined = ", ".join(t.rsplit(" ", 1)[0] for t in texts) + f" {tail}"
+        else:
+            joined = " / ".join(texts)
+        out.append((xs, joined))
+    return out
+
+
+def draw_marks(
+    ax: Axes,
+    marks: Mapping[str, float] | None,
+    span: float,
+    labelled: bool = True,
+    fontsize: float = 6,
+    lw: float = 0.7,
+) -> None:
+    """Dotted lines at every mark, close marks sharing one label, near labels staggered.
+
+    Parameters
+    ----------
+    ax : matplotlib.axes.Axes
+        Where to draw.
+    marks : dict or None
+        ``{text: x}``.
+    span : float
+        Width of the axis range (merging and staggering are relative to it).
+    labelled : bool
+        Write the labels (e.g. on the first panel only).
+    fontsize : float
+        Label size.
+    lw : float
+        Line width.
+    """
+    previous, level = None, 0
+    for xs, text in merged_marks(marks or {}, span):
+        for x in xs:
+            mark(ax, x, lw=lw)
+        if not labelled:
+            continue
+        near = previous is not None and xs[0] - previous < STAGGER_MARKS * span
+        level = 1 - level if near else 0
+        ax.annotate(
+            text,
+            (xs[0], 0.98 - 0.3 * level),
+            xycoords=("data", "axes fraction"),
+            fontsize=fontsize,
+            color="0.35",
+            rotation=90,
+            ha="right",
+            va="top",
+            bbox={"boxstyle": "square,pad=0.15", "fc": "white", "ec": "none", "alpha": 0.75},
+        )
+        previous = xs[-1]
+
+
 def _tick(value, _pos):
     return f"{value:.3g}"
 
 
 def histories(
-    runs,
-    columns,
-    ylabels=None,
-    tmin=0.0,
-    tmax=None,
-    ncols=1,
-    title=None,
-    marks=None,
-    axes=None,
-    styles=None,
-    panel_letters=True,
-    width=None,
-):
+    runs: Mapping[str, Run],
+    columns: Iterable[str],
+    ylabels: Iterable[str] | None = None,
+    tmin: float = 0.0,
+    tmax: float | None = None,
+    ncols: int = 1,
+    title: str | None = None,
+    marks: Mapping[str, float] | None = None,
+    axes: Sequence[Axes] | None = None,
+    styles: Mapping[str, dict] | None = None,
+    panel_letters: bool = True,
+    width: float | None = None,
+    outputs: object = None,
+) -> Figure:
     """Time histories of several runs, one panel per output column.
 
     Parameters
     ----------
     runs : dict
         ``{label: Result or DataFrame}``; every run is drawn in every panel.
-    columns : list of str
+    columns : iterable of str
         Output columns; a column missing from a run is skipped for that run.
-    ylabels : list of str, optional
-        Axis labels (default: :func:`label` of each column).
+    ylabels : iterable of str, optional
+        Axis labels (default: :func:`label` of each column, from the declarations).
     tmin, tmax : float, optional
         Time window (s).
     ncols : int
@@ -279,7 +638,7 @@ def histories(
         Figure title.
     marks : dict, optional
         ``{text: time}``: vertical lines (e.g. the time the last axle leaves the bridge).
-    axes : array of Axes, optional
+    axes : sequence of Axes, optional
         Draw into these axes (one per column) instead of a new figure.
     styles : dict, optional
         ``{label: dict of Line2D keywords}``.
@@ -287,6 +646,9 @@ def histories(
         Prefix each panel's title with (a), (b), ... as in the paper.
     width : float, optional
         Figure width in inches.
+    outputs : object, optional
+        The declarations of the columns (default: those the runs carry; see
+        :func:`declarations`).
 
     Returns
     -------
@@ -295,7 +657,13 @@ def histories(
     import matplotlib.pyplot as plt
 
     columns = list(columns)
-    ylabels = list(ylabels) if ylabels is not None else [label(c) for c in columns]
+    known = declarations(runs, outputs)
+    if ylabels is not None:
+        ylabels = list(ylabels)
+        titles = [yl.rsplit(" (", 1)[0] for yl in ylabels]
+    else:
+        ylabels = [label(c, known) for c in columns]
+        titles = [short_label(c, known) for c in columns]
     if axes is None:
         nrows = int(np.ceil(len(columns) / ncols))
         w = width or (9.0 if ncols == 1 else 5.2 * ncols)
@@ -309,9 +677,9 @@ def histories(
         axs = np.atleast_1d(axes).ravel()
         fig = axs[0].figure
     styles = styles or {}
+    frames = {name: _frame(run) for name, run in runs.items()}
     for k, (ax, col, yl) in enumerate(zip(axs, columns, ylabels, strict=False)):
-        for j, (name, run) in enumerate(runs.items()):
-            fr = _frame(run)
+        for j, (name, fr) in enumerate(frames.items()):
             if col not in fr.columns:
                 continue
             sel = fr.index >= tmin
@@ -324,7 +692,7 @@ def histories(
             mark(ax, t, text if k == 0 else None, height=1.0, ha="left")
         ax.set_ylabel(yl, fontsize=8)
         if panel_letters:
-            ax.set_title(f"({chr(97 + k)}) {yl.rsplit(' (', 1)[0]}", fontsize=9, loc="left")
+            ax.set_title(f"({chr(97 + k)}) {titles[k]}", fontsize=9, loc="left")
         ax.yaxis.set_major_formatter(FuncFormatter(_tick))
         if tmax is not None:
             ax.set_xlim(tmin, tmax)
@@ -341,15 +709,31 @@ def histories(
     return fig
 
 
-def side_by_side(cases, columns, ylabels=None, title=None, tmax=None):
+def side_by_side(
+    cases: Mapping[str, Mapping[str, Run]],
+    columns: Iterable[str],
+    ylabels: Sequence[str] | None = None,
+    title: str | None = None,
+    tmax: float | None = None,
+) -> Figure:
     """One column of :func:`histories` panels per case.
 
     Parameters
     ----------
     cases : dict
         ``{case title: {run label: Result or DataFrame}}``.
-    columns : list of str
+    columns : iterable of str
         Output columns (rows of the grid); a case without a column leaves its panel empty.
+    ylabels : sequence of str, optional
+        Axis labels, one per column (default: from the declarations).
+    title : str, optional
+        Figure title.
+    tmax : float, optional
+        End of the time window (s).
+
+    Returns
+    -------
+    matplotlib.figure.Figure
     """
     import matplotlib.pyplot as plt
 
@@ -376,8 +760,40 @@ def side_by_side(cases, columns, ylabels=None, title=None, tmax=None):
     return fig
 
 
-def curves(x, series, xlabel, ylabel, title=None, logx=False, logy=False, marks=None, ax=None):
-    """Several ``y(x)`` curves on one axes: ``series = {label: y}`` (or ``{label: (x, y)}``)."""
+def curves(
+    x: Sequence[float],
+    series: Mapping[str, object],
+    xlabel: str,
+    ylabel: str,
+    title: str | None = None,
+    logx: bool = False,
+    logy: bool = False,
+    marks: Mapping[str, float] | None = None,
+    ax: Axes | None = None,
+) -> Figure:
+    """Several ``y(x)`` curves on one axes.
+
+    Parameters
+    ----------
+    x : sequence of float
+        The common abscissae.
+    series : dict
+        ``{label: y}`` (or ``{label: (x, y)}`` for a curve with its own abscissae).
+    xlabel, ylabel : str
+        Axis labels.
+    title : str, optional
+        Axes title.
+    logx, logy : bool
+        Logarithmic axes.
+    marks : dict, optional
+        ``{text: x}``: dotted vertical lines.
+    ax : matplotlib.axes.Axes, optional
+        Draw into this axes instead of a new figure.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
     import matplotlib.pyplot as plt
 
     if ax is None:
@@ -403,19 +819,52 @@ def curves(x, series, xlabel, ylabel, title=None, logx=False, logy=False, marks=
     return fig
 
 
-def fit_order(h, err):
-    """Slope of ``log err`` against ``log h`` (least squares): the observed order."""
+def fit_order(h: Sequence[float], err: Sequence[float]) -> float:
+    """Slope of ``log err`` against ``log h`` (least squares): the observed order.
+
+    Parameters
+    ----------
+    h : sequence of float
+        Step sizes.
+    err : sequence of float
+        Errors; zero and non-finite ones are left out.
+
+    Returns
+    -------
+    float
+        The fitted slope.
+    """
     h, err = np.asarray(h, float), np.asarray(err, float)
     ok = (err > 0) & np.isfinite(err)
     return float(np.polyfit(np.log(h[ok]), np.log(err[ok]), 1)[0])
 
 
 def convergence(
-    h, errors, xlabel="time step $\\Delta t$ (s)", ylabel="max error / peak", title=None, limit=None
-):
+    h: Sequence[float],
+    errors: Mapping[str, Sequence[float]],
+    xlabel: str = "time step $\\Delta t$ (s)",
+    ylabel: str = "max error / peak",
+    title: str | None = None,
+    limit: float | None = None,
+) -> Figure:
     """Log-log errors against step size with the fitted order in each label.
 
-    ``errors = {label: array}`` (same length as ``h``); ``limit`` marks a stability limit.
+    Parameters
+    ----------
+    h : sequence of float
+        Step sizes.
+    errors : dict
+        ``{label: errors}``, each as long as ``h``.
+    xlabel, ylabel : str
+        Axis labels.
+    title : str, optional
+        Axes title.
+    limit : float, optional
+        A stability limit, marked.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
     """
     series = {f"{name} (slope {fit_order(h, e):.2f})": e for name, e in errors.items()}
     marks = {"RK4 stability limit": limit} if limit else None
@@ -434,28 +883,7 @@ def convergence(
     return fig
 
 
-# --------------------------------------------------------------------------- panel plots
-
-
-def versus_reference(reference, columns, ylabels=None, ours="ttbis (RK4)", ref="reference"):
-    """A Panel plot function: the panel's run against ``reference(scenario)`` (a DataFrame).
-
-    The maximum difference relative to the reference peak is written in each panel.
-    """
-
-    def plot(result, overrides):
-        ref_frame = reference(result.scenario)
-        fig = histories(
-            {ours: result, ref: ref_frame},
-            columns,
-            ylabels,
-            styles={ref: {"color": "k", "lw": 0.9}},
-        )
-        dev = deviation(result, ref_frame, columns)
-        _note_deviation(fig, dev, columns, lambda e: f"max diff {100 * e:.2g} % of peak")
-        return fig
-
-    return plot
+# --------------------------------------------------------------------------- comparisons
 
 
 def _note_deviation(fig, dev, columns, text):
@@ -472,91 +900,419 @@ def _note_deviation(fig, dev, columns, text):
         )
 
 
-def other_track_model(case, overrides, with_track):
-    """The cached run of ``case`` with ``overrides`` and ``with_track`` set."""
-    from .cases import load_case
-    from .widgets import cached_simulate
-
-    return cached_simulate(load_case(case, {**overrides, "with_track": with_track}))
-
-
-TBI = "TBI (without track)"
-TTBIS = "TTBIS (with track)"
+def _ours_and_reference(runs):
+    """The first and the last run of ``{label: run}``: ours and the reference."""
+    if len(runs) < 2:
+        raise ValueError(f"need two runs, ours and a reference, got {list(runs)}")
+    (ours, first), (ref, last) = next(iter(runs.items())), list(runs.items())[-1]
+    return ours, first, ref, last
 
 
-def track_pair(result, overrides, case="paper"):
-    """``{TBI: run, TTBIS: run}``: the panel's run and the same setting with the other model."""
-    other = other_track_model(case, overrides, not result.scenario.with_track)
-    pair = (other, result) if result.scenario.with_track else (result, other)
-    return {TBI: pair[0], TTBIS: pair[1]}
+def versus_reference(
+    runs: Mapping[str, Run], columns: Sequence[str], ylabels: Sequence[str] | None = None
+) -> Figure:
+    """Our run against a reference solution, with the largest difference in each panel.
 
+    Parameters
+    ----------
+    runs : dict
+        ``{label: run}``: the first is ours (a Result), the last the reference (a
+        DataFrame on the same or other times), e.g. from
+        :func:`ttbis_core.studies.reference_solution_pair`.
+    columns : sequence of str
+        Output columns present in both.
+    ylabels : sequence of str, optional
+        Axis labels (default: from the declarations).
 
-def with_and_without_track(columns, case="paper", ylabels=None, window=None, ncols=1):
-    """A Panel plot function comparing TBI and TTBIS for the panel's setting.
-
-    ``window(scenario) -> (tmin, tmax)`` selects the time window (default: the whole run).
+    Returns
+    -------
+    matplotlib.figure.Figure
+        The reference in black; each panel notes the largest difference relative to the
+        reference's peak.
     """
+    ours, result, ref, reference = _ours_and_reference(runs)
+    fig = histories(
+        {ours: result, ref: reference},
+        columns,
+        ylabels,
+        styles={ref: {"color": "k", "lw": 0.9}},
+    )
+    dev = deviation(result, reference, columns)
+    _note_deviation(fig, dev, columns, lambda e: f"max diff {100 * e:.2g} % of peak")
+    return fig
 
-    def plot(result, overrides):
-        runs = track_pair(result, overrides, case)
-        tmin, tmax = window(result.scenario) if window else (0.0, None)
-        sc = result.scenario
-        return histories(
+
+def time_step_comparison(
+    runs: Mapping[str, Result],
+    columns: Sequence[str],
+    window: Callable[[Scenario], tuple[float, float]] | None = None,
+) -> Figure:
+    """A run against the same setting at a finer time step, with the largest differences.
+
+    Parameters
+    ----------
+    runs : dict
+        ``{label: Result}``: the first at the time step looked at, the last at the
+        reference step (:func:`ttbis_core.studies.time_step_pair`).
+    columns : sequence of str
+        Output columns.
+    window : callable, optional
+        ``window(scenario) -> (tmin, tmax)`` (e.g. :func:`passage_window`); default the
+        whole run.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        Titled with the speed and the RK4 limit; each panel notes the largest difference
+        relative to the reference's peak.
+    """
+    _, result, _, reference = _ours_and_reference(runs)
+    sc = result.scenario
+    tmin, tmax = window(sc) if window else (0.0, None)
+    limit = reference.info.get("rk4_limit") or 0
+    fig = histories(
+        runs,
+        list(columns),
+        tmin=tmin,
+        tmax=tmax,
+        title=f"v = {sc.speed:.4g} m/s, RK4 limit {limit:.3g} s",
+    )
+    dev = deviation(result, reference, list(columns))
+    _note_deviation(fig, dev, columns, lambda e: f"max diff {e:.2e} of peak")
+    return fig
+
+
+def track_comparison(
+    runs: Mapping[str, Result],
+    columns: Sequence[str],
+    ylabels: Sequence[str] | None = None,
+    window: Callable[[Scenario], tuple[float, float]] | None = None,
+    ncols: int = 1,
+) -> Figure:
+    """TBI and TTBIS at one setting: the histories of both models.
+
+    Parameters
+    ----------
+    runs : dict
+        ``{TBI: Result, TTBIS: Result}`` (:func:`ttbis_core.studies.track_pair`).
+    columns : sequence of str
+        Output columns.
+    ylabels : sequence of str, optional
+        Axis labels (default: from the declarations).
+    window : callable, optional
+        ``window(scenario) -> (tmin, tmax)`` (e.g. :func:`passage_window`); default the
+        whole run.
+    ncols : int
+        Panels per row.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        Titled with the speed, marked where the last axle leaves the bridge.
+    """
+    sc = list(runs.values())[-1].scenario
+    tmin, tmax = window(sc) if window else (0.0, None)
+    return histories(
+        runs,
+        columns,
+        ylabels,
+        tmin=tmin,
+        tmax=tmax,
+        ncols=ncols,
+        title=f"v = {sc.speed:.4g} m/s ({3.6 * sc.speed:.4g} km/h)",
+        marks={"last axle leaves": crossing_time(sc)},
+    )
+
+
+def setting_versus_reference(
+    runs: Mapping[str, Result], columns: Sequence[str], ncols: int = 2, after: float = 2.0
+) -> Figure:
+    """A setting against the reference setting: the reference in grey, the setting on top.
+
+    Parameters
+    ----------
+    runs : dict
+        ``{reference label: Result, "this setting": Result}``, the reference first
+        (:func:`ttbis_core.studies.reference_setting_pair`).
+    columns : sequence of str
+        Output columns.
+    ncols : int
+        Panels per row.
+    after : float
+        Seconds shown after the last axle has left the bridge.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
+    reference = next(iter(runs))
+    tmin, tmax = passage_window(list(runs.values())[-1].scenario, after)
+    return histories(
+        runs,
+        columns,
+        tmin=tmin,
+        tmax=tmax,
+        ncols=ncols,
+        styles={reference: {"color": "0.4"}},
+    )
+
+
+def train_panel(
+    result: Result,
+    columns: Sequence[str] = ("car0.bounce", "bridge.right.mid"),
+    after: float = 2.0,
+) -> Figure:
+    """A train's passage: every car's body (one curve per car) and the bridge.
+
+    Parameters
+    ----------
+    result : Result
+        A run of a train.
+    columns : sequence of str
+        Output columns; a ``car0.<motion>`` column is drawn for every car
+        (:func:`per_car`), any other once.
+    after : float
+        Seconds shown after the last axle has left the bridge.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
+    import matplotlib.pyplot as plt
+
+    sc = result.scenario
+    columns = list(columns)
+    cars = per_car(result, motions=[c.split(".", 1)[1] for c in columns if c.startswith("car0")])
+    tmin, tmax = passage_window(sc, after)
+    fig, axs = plt.subplots(len(columns), 1, figsize=(9.0, 2.4 * len(columns) + 0.8), squeeze=False)
+    for ax, col in zip(axs[:, 0], columns, strict=True):
+        runs = cars if col.startswith("car0") else {f"{sc.vehicle.cars} cars": result}
+        histories(
             runs,
-            columns,
-            ylabels,
+            [col],
             tmin=tmin,
             tmax=tmax,
-            ncols=ncols,
-            title=f"v = {sc.speed:.4g} m/s ({3.6 * sc.speed:.4g} km/h)",
+            axes=[ax],
             marks={"last axle leaves": crossing_time(sc)},
+            panel_letters=False,
         )
-
-    return plot
-
-
-def crossing_time(scenario):
-    """Time (s) at which the last axle leaves the bridge: ``(L + d) / v``."""
-    from .vehicles import train_length
-
-    return (scenario.bridge.length + train_length(scenario.vehicle)) / scenario.speed
+        ax.legend(fontsize=7, ncol=4, loc="best")
+    fig.suptitle(f"motor car + {sc.vehicle.cars - 1} wagons at {sc.speed:.4g} m/s", fontsize=10)
+    fig.tight_layout()
+    return fig
 
 
-def passage_window(scenario, after=1.0):
-    """``(0, crossing time + after)``, clipped to the run's duration."""
-    return 0.0, min(scenario.duration, crossing_time(scenario) + after)
+# --------------------------------------------------------------------------- sweeps
+
+_XLABELS = {"speed": "speed v (m/s)", "bridge.length": "span L (m)"}
 
 
-def time_step_pair(
-    reference_dt=1e-4,
-    columns=("car0.bounce", "car0.bounce.acc", "bridge.right.mid"),
-    case="paper",
-    window=None,
-):
-    """A Panel plot function: the panel's run against the same setting at ``reference_dt``."""
-    from .cases import load_case
-    from .widgets import cached_simulate
+def _by_labels(by, values):
+    if by == "with_track":
+        return {v: MODELS[bool(v)] for v in values}
+    return {v: f"{by} = {v}" for v in values}
 
-    def plot(result, overrides):
-        sc = result.scenario
-        every = max(1, int(round(sc.dt * sc.output_every / reference_dt)))
-        ref = cached_simulate(
-            load_case(case, {**overrides, "dt": reference_dt, "output_every": every})
+
+def _scale_axis(ax, text):
+    """Put the y axis's power of ten into its label instead of an offset above the axes.
+
+    The order of magnitude is the one matplotlib's scientific notation would use
+    (``scilimits = (-3, 3)``); the label ``peak car body sway (m)`` becomes
+    ``peak car body sway (10$^{-3}$ m)`` and the ticks read 1, 2, 3...
+    """
+    ticks = [t for t in ax.get_yticks() if t != 0.0]
+    lo, hi = ax.get_ylim()
+    ticks = [t for t in ticks if lo <= t <= hi] or [hi]
+    top = max(abs(t) for t in ticks)
+    order = math.floor(math.log10(top)) if top > 0 else 0
+    if -3 < order < 3:
+        ax.yaxis.set_major_formatter(FuncFormatter(_tick))
+        return text
+    scale = 10.0**order
+    ax.yaxis.set_major_formatter(FuncFormatter(lambda v, _pos: f"{v / scale:.3g}"))
+    if text.endswith(")") and " (" in text:
+        words, unit = text[:-1].rsplit(" (", 1)
+        return f"{words} ($10^{{{order}}}$ {unit})"
+    return f"{text} ($\\times 10^{{{order}}}$)"
+
+
+def plot_sweep(
+    table: pd.DataFrame,
+    x: str,
+    columns: Iterable[str],
+    by: str = "with_track",
+    marks: Mapping[str, float] | None = None,
+    ncols: int = 2,
+    xlabel: str | None = None,
+    title: str | None = None,
+    axes: Sequence[Axes] | None = None,
+    highlight: Mapping[object, Mapping[str, tuple[float, float]]] | None = None,
+    outputs: object = None,
+) -> Figure:
+    """Peaks against a swept parameter, one panel per output, one curve per ``by`` value.
+
+    Parameters
+    ----------
+    table : pandas.DataFrame
+        A sweep table (``peak.<column>`` columns), e.g. from
+        :func:`ttbis_core.studies.speed_sweep`.
+    x : str
+        The swept parameter's column (``speed``, ``bridge.length``).
+    columns : iterable of str
+        Outputs (without the ``peak.`` prefix).
+    by : str
+        Column whose values get one curve each (default the structure model).
+    marks : dict, optional
+        ``{text: x}``: dotted vertical lines (critical speeds, resonant spans); close marks
+        share one label, labels of near marks alternate in height (first panel only).
+    ncols : int
+        Panels per row.
+    xlabel : str, optional
+        Label of the x axis (default from ``x``).
+    title : str, optional
+        Figure title.
+    axes : sequence of Axes, optional
+        Draw into these (one per column) instead of a new figure.
+    highlight : dict, optional
+        ``{by value: {column: (x, y)}}``: a marker per curve (the panel's setting).
+    outputs : object, optional
+        The outputs' declarations (default ``table.attrs["outputs"]``), looked up by name.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
+    import matplotlib.pyplot as plt
+
+    columns = list(columns)
+    known = declarations(outputs if outputs is not None else table.attrs.get("outputs"))
+    if axes is None:
+        nrows = int(np.ceil(len(columns) / ncols))
+        fig, axs = plt.subplots(
+            nrows, ncols, figsize=(5.2 * ncols, 2.6 * nrows + 0.6), sharex=True, squeeze=False
         )
-        runs = {f"dt = {sc.dt:.3g} s": result, f"dt = {reference_dt:.3g} s": ref}
-        tmin, tmax = window(sc) if window else (0.0, None)
-        fig = histories(
-            runs,
-            list(columns),
-            tmin=tmin,
-            tmax=tmax,
-            title=f"v = {sc.speed:.4g} m/s, RK4 limit {ref.info.get('rk4_limit') or 0:.3g} s",
-        )
-        dev = deviation(result, ref, list(columns))
-        _note_deviation(fig, dev, columns, lambda e: f"max diff {e:.2e} of peak")
-        return fig
+        axs = axs.ravel()
+        for ax in axs[len(columns) :]:
+            ax.set_visible(False)
+    else:
+        axs = np.atleast_1d(axes).ravel()
+        fig = axs[0].figure
+    values = sorted(table[by].unique())
+    names = _by_labels(by, values)
+    span = float(table[x].max() - table[x].min()) or 1.0
+    for k, (ax, col) in enumerate(zip(axs, columns, strict=False)):
+        for j, value in enumerate(values):
+            g = table[table[by] == value].sort_values(x)
+            line = ax.plot(g[x], g[f"peak.{col}"], _STYLES[j % 4], lw=1.3, label=names[value])
+            if highlight and value in highlight:
+                hx, hy = highlight[value][col]
+                ax.plot([hx], [hy], "o", color=line[0].get_color(), ms=6, mfc="none", mew=1.5)
+        draw_marks(ax, marks, span, labelled=k == 0)
+        ylabel = _scale_axis(ax, label(f"peak.{col}", known))
+        ax.set_ylabel(ylabel, fontsize=8)
+        ax.set_title(f"({chr(97 + k)}) {short_label(f'peak.{col}', known)}", fontsize=9, loc="left")
+    shown = list(axs[: len(columns)])
+    for ax in shown[-(ncols if axes is None else 1) :]:
+        ax.set_xlabel(xlabel or _XLABELS.get(x, x))
+    if len(values) > 1:
+        shown[0].legend(fontsize=8, loc="best")
+    if title and axes is None:
+        fig.suptitle(title, fontsize=10)
+    if axes is None:
+        fig.tight_layout()
+    return fig
 
-    return plot
+
+def sweep_panel(
+    runs: Mapping[str, Result],
+    table: pd.DataFrame,
+    x: str,
+    columns: Sequence[str],
+    marks: Mapping[str, float] | None = None,
+    after: float = 1.0,
+) -> Figure:
+    """One setting of a sweep: both models' histories next to the swept peak curves.
+
+    Parameters
+    ----------
+    runs : dict
+        ``{TBI: Result, TTBIS: Result}`` at the setting (:func:`ttbis_core.studies.track_pair`).
+    table : pandas.DataFrame
+        The sweep table (see :func:`plot_sweep`).
+    x : str
+        The swept parameter (``speed``, ``bridge.length``).
+    columns : sequence of str
+        Output columns.
+    marks : dict, optional
+        ``{text: x}`` for the peak curves.
+    after : float
+        Seconds shown after the last axle has left the bridge.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        Left: the histories up to ``after`` s past the passage. Right: the peak curves,
+        with a circle at the setting on each (the peaks of the histories on the left).
+    """
+    import matplotlib.pyplot as plt
+
+    columns = list(columns)
+    sc = list(runs.values())[-1].scenario
+    fig, axs = plt.subplots(
+        len(columns), 2, figsize=(12.0, 2.3 * len(columns) + 0.8), squeeze=False
+    )
+    tmin, tmax = passage_window(sc, after)
+    histories(
+        runs,
+        columns,
+        tmin=tmin,
+        tmax=tmax,
+        axes=axs[:, 0],
+        marks={"last axle leaves": crossing_time(sc)},
+        panel_letters=False,
+    )
+    here = float(flatten(sc)[x])
+    highlight = {
+        run.scenario.with_track: {c: (here, float(run.peaks()[c])) for c in columns}
+        for run in runs.values()
+    }
+    outputs = declarations(runs, table.attrs.get("outputs"))
+    plot_sweep(table, x, columns, marks=marks, axes=axs[:, 1], highlight=highlight, outputs=outputs)
+    fig.suptitle(f"{x} = {here:g}: histories (left), peaks over the sweep (right)", fontsize=10)
+    fig.tight_layout()
+    return fig
+
+
+def wagon_bars(table: pd.DataFrame, outputs: object = None) -> Figure:
+    """Bridge midpoint peak during the run and residual amplitude against the wagon count.
+
+    Parameters
+    ----------
+    table : pandas.DataFrame
+        From :func:`ttbis_core.studies.wagon_table`: indexed by wagons, ``peak`` and
+        ``residual`` columns; ``attrs["column"]`` names the output (default
+        ``bridge.right.mid``).
+    outputs : object, optional
+        The outputs' declarations (default ``table.attrs["outputs"]``).
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(figsize=(7.5, 3.6))
+    w = table.index.to_numpy()
+    ax.bar(w - 0.2, table["peak"], 0.4, label="peak during the passage")
+    ax.bar(w + 0.2, table["residual"], 0.4, label="largest after the train has left")
+    ax.set_xlabel("wagons behind the motor car")
+    column = table.attrs.get("column", "bridge.right.mid")
+    ax.set_ylabel(label(column, declarations(outputs, table.attrs.get("outputs"))))
+    ax.set_xticks(w)
+    ax.set_ylim(0.0, 1.25 * float(table[["peak", "residual"]].to_numpy().max()))
+    ax.legend(fontsize=8, ncol=2, loc="upper center")
+    fig.tight_layout()
+    return fig
 
 
 # --------------------------------------------------------------------------- schematic
@@ -690,8 +1446,6 @@ def _schematic_2d(scenario, ax):
     ax.set_title(title, fontsize=10)
 
 
-# nominal heights of the drawings (m): the longitudinal and lateral geometry is the model's,
-# the vertical layout is schematic (the real suspension gaps are a few centimetres)
 # Nominal heights of the drawings (m): the longitudinal and lateral geometry is the model's,
 # the vertical layout is schematic (the real suspension gaps are a few centimetres).
 _LAYERS = {"pad": 0.45, "sleeper": 0.3, "ballast": 0.6, "subgrade": 0.45, "girder": 1.5}
@@ -871,7 +1625,7 @@ def _front_view(scenario, ax):
     ax.set_title("front view, looking forward", fontsize=9, loc="left")
 
 
-def schematic(scenario, scale=2.7):
+def schematic(scenario: Scenario, scale: float = 2.7) -> Figure:
     """A drawing of the model of ``scenario`` from its geometry.
 
     For the 3-D train: a side view (car body, bogies, wheelsets, suspensions,
@@ -880,6 +1634,13 @@ def schematic(scenario, scale=2.7):
     rail on its own track layers and bridge beam). For the 2-D validation
     cases: the beam and the vehicle (force, sprung mass or rigid beam) with
     their parameters.
+
+    Parameters
+    ----------
+    scenario : Scenario
+        The case drawn (its geometry and parameters).
+    scale : float
+        Stretch of the schematic heights of the 3-D drawing.
 
     Returns
     -------
@@ -906,8 +1667,20 @@ def schematic(scenario, scale=2.7):
     return fig
 
 
-def schematics(scenarios, titles=None):
-    """Several 2-D schematics side by side (e.g. the two validation models, the paper's Fig. 4)."""
+def schematics(scenarios: Sequence[Scenario], titles: Sequence[str] | None = None) -> Figure:
+    """Several 2-D schematics side by side (e.g. the two validation models, the paper's Fig. 4).
+
+    Parameters
+    ----------
+    scenarios : sequence of Scenario
+        2-D cases (a beam and a moving force, sprung mass or rigid beam).
+    titles : sequence of str, optional
+        One title per drawing (default: the case names).
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
     import matplotlib.pyplot as plt
 
     fig, axs = plt.subplots(1, len(scenarios), figsize=(6.5 * len(scenarios), 3.0), squeeze=False)

@@ -3,11 +3,12 @@
 from __future__ import annotations
 
 import math
+from collections.abc import Iterable
 
 import pandas as pd
 
 
-def compare(rows):
+def compare(rows: Iterable[tuple]) -> pd.DataFrame:
     """A table of quoted versus computed values.
 
     Parameters
@@ -38,8 +39,16 @@ def compare(rows):
     return pd.DataFrame(records)
 
 
-def show(table, digits=4):
-    """Print a table at fixed precision (stable text for ``# NBVAL_CHECK_OUTPUT``)."""
+def show(table: pd.DataFrame, digits: int = 4) -> None:
+    """Print a table at fixed precision (stable text for ``# NBVAL_CHECK_OUTPUT``).
+
+    Parameters
+    ----------
+    table : pandas.DataFrame
+        For example :func:`compare`'s table; printed without its index.
+    digits : int
+        Significant digits of the floating-point numbers.
+    """
     fmt = f"{{:.{digits}g}}".format
     with pd.option_context("display.max_colwidth", 80, "display.width", 200):
         print(table.to_string(index=False, float_format=fmt))

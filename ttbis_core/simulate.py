@@ -1,57 +1,454 @@
-"""Running a passage and collecting its results."""
+"""Running a passage and collecting its results; the caches of results.
+
+:func:`simulate` runs one passage and returns an immutable :class:`Result`. A
+:class:`ResultCache` keeps computed results up to a bound in bytes (the panels of
+:mod:`ttbis_core.widgets` and the studies of :mod:`ttbis_core.studies` each own one);
+:func:`clear_caches` empties every cache of the package.
+"""
 
 from __future__ import annotations
 
+import functools
+import sys
 import time
 import warnings
+import weakref
+from collections import OrderedDict
+from collections.abc import Callable, Hashable, Iterable, Mapping
 from dataclasses import dataclass, field
+from types import MappingProxyType
+from typing import TYPE_CHECKING
 
 import numpy as np
 import pandas as pd
 
 from . import kernel, limits
 from .errors import AccuracyWarning, ContactLossWarning, DivergenceError, UnstableTimeStepError
-from .model import assemble
+from .model import Channel, assemble
+
+if TYPE_CHECKING:
+    from .model import System
+    from .params import Scenario
 
 
-@dataclass
+def _snapshot(data):
+    """A copy of a DataFrame or Series that later changes of ``data`` cannot reach.
+
+    With pandas' copy-on-write (pandas 3) a shallow copy is such a copy and costs
+    nothing; without it the data are copied.
+    """
+    if data is None:
+        return None
+    return data.copy(deep=not _COPY_ON_WRITE)
+
+
+_COPY_ON_WRITE = int(pd.__version__.split(".")[0]) >= 3 or bool(
+    getattr(pd.options.mode, "copy_on_write", False) is True
+)
+
+
+@dataclass(frozen=True, eq=False, init=False, repr=False)
 class Result:
-    """One passage: its history (a DataFrame indexed by time) and its peaks.
+    """One passage: its history (a DataFrame indexed by time), its peaks and its outputs.
 
-    The peaks are tracked by the integrator at every step, so they do not
-    depend on how sparsely the history is stored.
+    A result is immutable: its attributes cannot be set, :attr:`frame` and the peak
+    series are handed out as copies (changing them leaves the result as it was) and
+    :attr:`info` is a read-only mapping. The peaks are tracked by the integrator at
+    every step, so they do not depend on how sparsely the history is stored.
+
+    Parameters
+    ----------
+    scenario : Scenario
+        The scenario that was run.
+    frame : pandas.DataFrame
+        The history, one column per output channel, indexed by time (s).
+    peak : pandas.Series
+        Largest ``|value|`` of every channel over every step.
+    peak_time : pandas.Series
+        Time (s) of each peak.
+    steps : int
+        Number of time steps taken.
+    wall_time : float
+        Seconds the run took.
+    info : mapping, optional
+        What else the run found out (``estimate``, ``dofs``, ``rk4_limit``,
+        ``accuracy_dt``, ``converged``, ``contact_loss``); stored as a read-only copy.
+    minimum : pandas.Series, optional
+        Smallest (signed) value of every channel over every step.
+    outputs : sequence of Channel, optional
+        The declaration (name, unit, label, quantity) of every column of ``frame``, in
+        the same order (:attr:`ttbis_core.System.outputs`).
+
+    Attributes
+    ----------
+    scenario : Scenario
+        The scenario that was run.
+    steps : int
+        Number of time steps taken.
+    wall_time : float
+        Seconds the run took.
+    outputs : tuple of Channel
+        The declarations of the output channels, in the order of the frame's columns.
     """
 
     scenario: object
-    frame: pd.DataFrame
-    peak: pd.Series
-    peak_time: pd.Series
     steps: int
     wall_time: float
-    info: dict = field(default_factory=dict)
-    minimum: pd.Series = None
+    outputs: tuple[Channel, ...]
+    _frame: pd.DataFrame = field(repr=False)
+    _peak: pd.Series = field(repr=False)
+    _peak_time: pd.Series = field(repr=False)
+    _minimum: pd.Series | None = field(repr=False)
+    _info: Mapping = field(repr=False)
 
-    def peaks(self):
-        """Maximum absolute value of every output over the run (full time resolution)."""
-        return self.peak.copy()
+    def __init__(
+        self,
+        scenario: object,
+        frame: pd.DataFrame,
+        peak: pd.Series,
+        peak_time: pd.Series,
+        steps: int,
+        wall_time: float,
+        info: Mapping | None = None,
+        minimum: pd.Series | None = None,
+        outputs: Iterable[Channel] = (),
+    ) -> None:
+        put = functools.partial(object.__setattr__, self)
+        put("scenario", scenario)
+        put("steps", int(steps))
+        put("wall_time", float(wall_time))
+        put("outputs", tuple(outputs))
+        put("_frame", _snapshot(frame))
+        put("_peak", _snapshot(peak))
+        put("_peak_time", _snapshot(peak_time))
+        put("_minimum", _snapshot(minimum))
+        put("_info", MappingProxyType(dict(info or {})))
 
-    def minima(self):
-        """Smallest (signed) value of every output over the run."""
-        return self.minimum.copy()
+    def __reduce__(self):
+        """Pickle through the constructor (the read-only mapping does not pickle)."""
+        args = (self.scenario, self._frame, self._peak, self._peak_time, self.steps)
+        rest = (self.wall_time, dict(self._info), self._minimum, self.outputs)
+        return (type(self), args + rest)
 
-    def peak_times(self):
-        """Time (s) at which each output reached its peak."""
-        return self.peak_time.copy()
+    def __repr__(self) -> str:
+        """A one-line summary: case, steps, history rows and channels."""
+        case = getattr(self.scenario, "case", "")
+        rows, columns = self._frame.shape
+        return f"Result(case={case!r}, steps={self.steps}, rows={rows}, channels={columns})"
+
+    @property
+    def frame(self) -> pd.DataFrame:
+        """The history, a DataFrame indexed by time (s): a copy, changing it changes nothing."""
+        return _snapshot(self._frame)
+
+    @property
+    def peak(self) -> pd.Series:
+        """Largest ``|value|`` of every output over the run (a copy)."""
+        return _snapshot(self._peak)
+
+    @property
+    def peak_time(self) -> pd.Series:
+        """Time (s) of the peak of every output (a copy)."""
+        return _snapshot(self._peak_time)
+
+    @property
+    def minimum(self) -> pd.Series | None:
+        """Smallest (signed) value of every output over the run (a copy), or None."""
+        return _snapshot(self._minimum)
+
+    @property
+    def info(self) -> Mapping:
+        """What else the run found out, read-only (``result.info["converged"]``...)."""
+        return self._info
+
+    @property
+    def nbytes(self) -> int:
+        """Estimated memory of the result (bytes): its frame's and its series' ``memory_usage``."""
+        size = int(self._frame.memory_usage(index=True, deep=False).sum())
+        for series in (self._peak, self._peak_time, self._minimum):
+            if series is not None:
+                size += int(series.memory_usage(index=True, deep=False))
+        return size
+
+    def peaks(self) -> pd.Series:
+        """Maximum absolute value of every output over the run (full time resolution).
+
+        Returns
+        -------
+        pandas.Series
+            A copy, indexed by output name.
+        """
+        return self._peak.copy()
+
+    def minima(self) -> pd.Series:
+        """Smallest (signed) value of every output over the run.
+
+        Returns
+        -------
+        pandas.Series
+            A copy, indexed by output name.
+        """
+        return self._minimum.copy()
+
+    def peak_times(self) -> pd.Series:
+        """Time (s) at which each output reached its peak.
+
+        Returns
+        -------
+        pandas.Series
+            A copy, indexed by output name.
+        """
+        return self._peak_time.copy()
+
+    def output(self, name: str) -> Channel:
+        """The declaration of the output channel ``name``.
+
+        Parameters
+        ----------
+        name : str
+            A column of :attr:`frame` (``car0.bounce``, ``bridge.right.mid.acc``...).
+
+        Returns
+        -------
+        Channel
+            Its name, unit, label and quantity.
+
+        Raises
+        ------
+        KeyError
+            When the run has no such channel.
+        """
+        for channel in self.outputs:
+            if channel.name == name:
+                return channel
+        raise KeyError(f"no output channel {name!r} in this result")
+
+
+# --------------------------------------------------------------------------- caches
+def nbytes(data: object) -> int:
+    """Estimated memory (bytes) of computed data: Results, DataFrames, Series, and containers.
+
+    Parameters
+    ----------
+    data : object
+        A :class:`Result` (:attr:`Result.nbytes`), a DataFrame or Series
+        (``memory_usage``), a NumPy array, or a dict, list or tuple of these; anything
+        else counts as nothing.
+
+    Returns
+    -------
+    int
+        The sum over what ``data`` holds (an object held twice counts twice).
+    """
+    if isinstance(data, Result):
+        return data.nbytes
+    if isinstance(data, pd.DataFrame):
+        return int(data.memory_usage(index=True, deep=False).sum())
+    if isinstance(data, pd.Series):
+        return int(data.memory_usage(index=True, deep=False))
+    if isinstance(data, np.ndarray):
+        return int(data.nbytes)
+    if isinstance(data, Mapping):
+        return sum(nbytes(v) for v in data.values())
+    if isinstance(data, (list, tuple)):
+        return sum(nbytes(v) for v in data)
+    return 0
+
+
+_CACHES = weakref.WeakSet()
+
+
+class ResultCache:
+    """Computed data by key, least recently used first out, bounded in bytes.
+
+    Each value's size is estimated by :func:`nbytes` (a Result's frame's
+    ``memory_usage``); when the total exceeds ``max_bytes`` the least recently used
+    values are dropped. A value larger than the whole bound is returned but not kept.
+    Every cache is known to :func:`clear_caches`.
+
+    Parameters
+    ----------
+    max_bytes : int
+        The bound on the estimated bytes held.
+    name : str
+        What the cache is for, shown by :func:`cache_sizes`.
+
+    Attributes
+    ----------
+    max_bytes : int
+        The bound on the estimated bytes held.
+    name : str
+        What the cache is for.
+    hits, misses : int
+        Look-ups answered from the cache, and computed.
+    """
+
+    def __init__(self, max_bytes: int, name: str = "results") -> None:
+        self.max_bytes = int(max_bytes)
+        self.name = name
+        self.hits = 0
+        self.misses = 0
+        self._items = OrderedDict()
+        self._bytes = 0
+        _CACHES.add(self)
+
+    def __len__(self) -> int:
+        """The number of values held."""
+        return len(self._items)
+
+    def __contains__(self, key: Hashable) -> bool:
+        """Whether a value for ``key`` is held (does not count as a look-up)."""
+        return key in self._items
+
+    @property
+    def nbytes(self) -> int:
+        """The estimated bytes held."""
+        return self._bytes
+
+    def get(self, key: Hashable, compute: Callable[[], object]) -> object:
+        """The value for ``key``: from the cache, else ``compute()``, kept for next time.
+
+        Parameters
+        ----------
+        key : hashable
+            What the value depends on (a scenario: scenarios hash).
+        compute : callable
+            ``compute() -> value``, called on a miss; an exception passes through and
+            nothing is kept.
+
+        Returns
+        -------
+        object
+            The value.
+        """
+        if key in self._items:
+            self.hits += 1
+            self._items.move_to_end(key)
+            return self._items[key][0]
+        self.misses += 1
+        value = compute()
+        self.put(key, value)
+        return value
+
+    def put(self, key: Hashable, value: object) -> None:
+        """Keep ``value`` for ``key``, dropping the least recently used values over the bound.
+
+        Parameters
+        ----------
+        key : hashable
+            What the value depends on.
+        value : object
+            The value; not kept when it alone exceeds the bound.
+        """
+        self.discard(key)
+        size = nbytes(value)
+        if size > self.max_bytes:
+            return
+        self._items[key] = (value, size)
+        self._bytes += size
+        while self._bytes > self.max_bytes:
+            _, (_, dropped) = self._items.popitem(last=False)
+            self._bytes -= dropped
+
+    def discard(self, key: Hashable) -> None:
+        """Drop the value for ``key``, if held.
+
+        Parameters
+        ----------
+        key : hashable
+            Its key.
+        """
+        item = self._items.pop(key, None)
+        if item is not None:
+            self._bytes -= item[1]
+
+    def clear(self) -> None:
+        """Drop every value and reset the counters."""
+        self._items.clear()
+        self._bytes = 0
+        self.hits = self.misses = 0
+
+
+def cache_sizes() -> pd.DataFrame:
+    """Every live :class:`ResultCache`: its values, estimated bytes and bound.
+
+    Returns
+    -------
+    pandas.DataFrame
+        One row per cache: ``name``, ``values``, ``bytes``, ``max_bytes``, ``hits``,
+        ``misses``.
+    """
+    rows = [
+        {
+            "name": c.name,
+            "values": len(c),
+            "bytes": c.nbytes,
+            "max_bytes": c.max_bytes,
+            "hits": c.hits,
+            "misses": c.misses,
+        }
+        for c in list(_CACHES)
+    ]
+    columns = ["name", "values", "bytes", "max_bytes", "hits", "misses"]
+    return pd.DataFrame(rows, columns=columns)
+
+
+def _package_lru_caches():
+    """Every ``functools.lru_cache`` defined at module level in a loaded module of the package."""
+    package = __name__.rsplit(".", 1)[0]
+    found = []
+    for name, module in list(sys.modules.items()):
+        if module is None or not (name == package or name.startswith(package + ".")):
+            continue
+        for obj in list(vars(module).values()):
+            if callable(getattr(obj, "cache_clear", None)) and hasattr(obj, "cache_info"):
+                if getattr(obj, "__module__", None) == name and obj not in found:
+                    found.append(obj)
+    return found
+
+
+def clear_caches() -> None:
+    """Empty every cache of the package.
+
+    The caches:
+
+    * every :class:`ResultCache`: each interactive panel's
+      (:class:`ttbis_core.widgets.Panel`) and the studies' passages
+      (:data:`ttbis_core.studies.RUNS`);
+    * :func:`ttbis_core.model.assemble`'s ``lru_cache`` of assembled systems;
+    * ``ttbis_core.model._STABILITY``, the stability and accuracy limits per configuration;
+    * ``ttbis_core.model._blas_pools``'s ``lru_cache`` of the BLAS thread pools;
+    * ``ttbis_core.limits._unit``'s ``lru_cache`` of the sizes of one vehicle unit;
+    * ``ttbis_core.irregularity._GRIDS``, the sampled irregularity profiles;
+    * any other module-level ``functools.lru_cache`` of a loaded module of the package.
+
+    Numba's compiled kernels (on disk, in ``__pycache__``) are not caches of results and
+    stay.
+    """
+    from . import irregularity, model
+
+    for cache in list(_CACHES):
+        cache.clear()
+    for lru in [model.assemble, model._blas_pools, limits._unit, *_package_lru_caches()]:
+        clear = getattr(lru, "cache_clear", None)
+        if clear is not None:
+            clear()
+    for store in (getattr(model, "_STABILITY", None), getattr(irregularity, "_GRIDS", None)):
+        if store is not None:
+            store.clear()
 
 
 def _warn_contact_loss(system, minimum, when):
-    """Warn when a wheel-rail force went tensile: the wheel would have lifted off."""
+    """Warn when a wheel-rail force went tensile: the wheel would have lifted off.
+
+    Returns the warning's message, or None when no contact went tensile.
+    """
     names = [c.name for c in system.contacts if not c.fixed_force and c.k > 0]
     if not names or not system.scenario.gravity:
-        return False
+        return None
     low = minimum[names]
     if not (low < 0).any():
-        return False
+        return None
     worst = low.idxmin()
     contact = next(c for c in system.contacts if c.name == worst)
     sc = system.scenario
@@ -62,13 +459,12 @@ def _warn_contact_loss(system, minimum, when):
             " just after crossing a bridge end, where the simply supported rail meets the rigid"
             " approach with a slope discontinuity (a limitation of the model, as in the paper)"
         )
-    warnings.warn(
+    message = (
         f"{worst} went tensile (min {low[worst]:.4g} N at t = {when[worst]:.4g} s, x = {x:.4g} m)"
-        f"{cause}: the wheel would lift off, which the linear contact model does not represent",
-        ContactLossWarning,
-        stacklevel=3,
+        f"{cause}: the wheel would lift off, which the linear contact model does not represent"
     )
-    return True
+    warnings.warn(message, ContactLossWarning, stacklevel=3)
+    return message
 
 
 def _steps(sc):
@@ -76,8 +472,19 @@ def _steps(sc):
     return max(n, 1)
 
 
-def check_time_step(system):
-    """Refuse a ``dt`` beyond RK4's stability limit, saying which ``dt`` would do."""
+def check_time_step(system: System) -> None:
+    """Refuse a ``dt`` beyond RK4's stability limit, saying which ``dt`` would do.
+
+    Parameters
+    ----------
+    system : System
+        The assembled scenario (Newmark runs are not checked).
+
+    Raises
+    ------
+    UnstableTimeStepError
+        When the scenario's ``dt`` exceeds :attr:`System.rk4_limit`.
+    """
     sc = system.scenario
     if sc.method != "rk4":
         return
@@ -91,10 +498,19 @@ def check_time_step(system):
         )
 
 
-def check_accuracy(system):
+def check_accuracy(system: System) -> float | None:
     """Warn when a stable ``dt`` is too coarse for converged outputs; return the bound.
 
-    The bound is :attr:`System.accuracy_limit` (RK4 only; None when not estimated).
+    Parameters
+    ----------
+    system : System
+        The assembled scenario.
+
+    Returns
+    -------
+    float or None
+        :attr:`System.accuracy_limit` (RK4 only; None when not estimated). An
+        :class:`~ttbis_core.errors.AccuracyWarning` is issued when ``dt`` exceeds it.
     """
     sc = system.scenario
     if sc.method != "rk4":
@@ -111,8 +527,29 @@ def check_accuracy(system):
     return bound
 
 
-def integrate(system, history=True):
-    """Run the compiled integrator; returns the raw arrays and the number of steps."""
+def integrate(system: System, history: bool = True) -> tuple:
+    """Run the compiled integrator on an assembled system.
+
+    Parameters
+    ----------
+    system : System
+        The assembled scenario; its ``method`` selects RK4 or Newmark.
+    history : bool
+        Store the history every ``output_every`` steps (else the peaks only).
+
+    Returns
+    -------
+    tuple
+        ``(Y, peak, peak_time, (minimum, minimum_time), steps, every)``: the stored
+        history (rows by channel), the peaks and their times, the minima and their times
+        (one value per channel of :attr:`System.channels`), the number of steps and the
+        steps between stored rows.
+
+    Raises
+    ------
+    DivergenceError
+        When a channel becomes NaN or infinite, naming the time and the channels.
+    """
     sc = system.scenario
     nsteps = _steps(sc)
     every = sc.output_every if history else nsteps + 1
@@ -144,7 +581,7 @@ def integrate(system, history=True):
     return Y, peak, tpeak, (low, tlow), nsteps, every
 
 
-def simulate(scenario, history=True, max_seconds=None):
+def simulate(scenario: Scenario, history: bool = True, max_seconds: float | None = None) -> Result:
     """Simulate one passage.
 
     Parameters
@@ -160,6 +597,9 @@ def simulate(scenario, history=True, max_seconds=None):
     Returns
     -------
     Result
+        Immutable; ``result.outputs`` declares every column of ``result.frame``, and
+        ``result.info["contact_loss"]`` holds the message of the
+        :class:`~ttbis_core.errors.ContactLossWarning` of the run (None without one).
 
     Raises
     ------
@@ -200,4 +640,5 @@ def simulate(scenario, history=True, max_seconds=None):
         wall,
         info,
         minimum,
+        system.outputs,
     )

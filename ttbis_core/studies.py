@@ -1,14 +1,17 @@
 """The paper's parametric studies: speed, span, track stiffness and multiple wagons.
 
-Each study is a function that runs the passages at the paper's resolution and returns
-either a tidy sweep table (one row per passage, from :func:`ttbis_core.sweep.sweep`) or a
-``{label: Result}`` dict of time histories. The plotting helpers draw those tables and
-dicts; the ``*_versus_paper`` functions put our numbers next to the ones the paper's text
-quotes (:data:`ttbis_core.paper.QUOTED`).
+Each study is a function that computes and returns data: a tidy sweep table (one row per
+passage, from :func:`ttbis_core.sweep.sweep`), a ``{label: Result}`` dict of time
+histories or a DataFrame. Nothing here draws: :mod:`ttbis_core.plotting` draws these
+tables and dicts. The ``*_pair`` functions compute what an interactive panel
+(:class:`ttbis_core.widgets.Panel`) shows for one setting, from its scenario; the
+``*_versus_paper`` functions put our numbers next to the ones the paper's text quotes
+(:data:`ttbis_core.paper.QUOTED`).
 
-Every passage runs with ``dt = min(dt of the case, SAFETY x RK4 stability limit, RK4
-accuracy limit)`` (see :func:`stable_dt`): the case's step where it is stable and
-converged, a smaller one for stiff settings (short spans, stiff pads).
+Every passage of a study runs with ``dt = min(dt of the case, SAFETY x RK4 stability
+limit, RK4 accuracy limit)`` (see :func:`stable_dt`): the case's step where it is stable
+and converged, a smaller one for stiff settings (short spans, stiff pads). Passages are
+cached in :data:`RUNS`, bounded in bytes (:func:`ttbis_core.clear_caches` empties it).
 
 Sweeps are run for both structure models, TBI (``with_track = False``) and TTBIS
 (``with_track = True``), so every table has a ``with_track`` column.
@@ -17,20 +20,27 @@ Sweeps are run for both structure models, TBI (``with_track = False``) and TTBIS
 from __future__ import annotations
 
 import warnings
+from collections.abc import Callable, Iterable, Mapping, Sequence
+from typing import TYPE_CHECKING
 
 import numpy as np
 import pandas as pd
 
 from . import paper, plotting, report
-from .cases import load_case
+from .cases import load_case, with_overrides
 from .errors import ContactLossWarning
-from .model import assemble
+from .model import Channel, assemble
 from .modes import beam_frequency, bridge_modes, characteristic_length
 from .params import flatten
+from .simulate import ResultCache
+from .simulate import simulate as simulate_scenario
 from .sweep import grid_points
 from .sweep import sweep as run_sweep
 from .vehicles import car_centre_spacing
-from .widgets import cached_simulate
+
+if TYPE_CHECKING:
+    from .params import Scenario
+    from .simulate import Result
 
 CASE = "paper"
 REFERENCE_SPEED = 300.0 / 3.6  # m/s, the paper's reference speed
@@ -46,26 +56,53 @@ BRIDGE = ["bridge.right.mid", "bridge.left.mid"]
 SWEPT = CAR_BODY + ROTATION + BRIDGE
 PANEL = ["car0.bounce", "car0.bounce.acc", "bridge.right.mid"]
 
-MODELS = {False: plotting.TBI, True: plotting.TTBIS}
+MODELS = plotting.MODELS
 _SHORT = {False: "TBI", True: "TTBIS"}
-_STYLES = ("-", "--", "-.", ":")
+
+RUNS_BYTES = 512 * 2**20
+"""Bound of :data:`RUNS` in bytes (a 10 s passage of the paper's case is about 6 MB)."""
+
+RUNS = ResultCache(RUNS_BYTES, name="studies")
+"""The studies' passages by scenario (:func:`cached_simulate`)."""
 
 
 # --------------------------------------------------------------------------- parameters
-def reference_value(name, case=CASE):
-    """The value of parameter ``name`` (a dotted field path) in the case as shipped."""
+def reference_value(name: str, case: str = CASE) -> object:
+    """The value of parameter ``name`` (a dotted field path) in the case as shipped.
+
+    Parameters
+    ----------
+    name : str
+        Dotted parameter name (``track.kp``).
+    case : str
+        Case name.
+
+    Returns
+    -------
+    object
+        The value.
+    """
     return flatten(load_case(case))[name]
 
 
-def parameters(overrides=None, case=CASE, names=None):
+def parameters(
+    overrides: Mapping | None = None, case: str = CASE, names: Sequence[str] | None = None
+) -> pd.DataFrame:
     """The parameters a study uses, read from ``data/`` (value and unit).
 
     Parameters
     ----------
     overrides : dict, optional
         Applied to the case first (e.g. the study's fixed settings).
+    case : str
+        Case name.
     names : list of str, optional
         Names or prefixes to show (default: run settings, bridge, track stiffnesses, train).
+
+    Returns
+    -------
+    pandas.DataFrame
+        :func:`ttbis_core.plotting.parameter_table` of those parameters.
     """
     names = names or [
         "speed",
@@ -84,13 +121,47 @@ def parameters(overrides=None, case=CASE, names=None):
     return plotting.parameter_table(load_case(case, overrides), names)
 
 
+def declared_outputs(case: str = CASE, base: Mapping | None = None) -> dict[str, Channel]:
+    """The output declarations of a case, for both structure models, by name.
+
+    Parameters
+    ----------
+    case : str
+        Case name.
+    base : dict, optional
+        Overrides (the number of cars changes the outputs).
+
+    Returns
+    -------
+    dict
+        ``{name: Channel}`` of every channel of the TBI and the TTBIS system.
+    """
+    found = {}
+    for with_track in (False, True):
+        system = assemble(load_case(case, {**(base or {}), "with_track": with_track}))
+        found.update({c.name: c for c in system.outputs})
+    return found
+
+
 # --------------------------------------------------------------------------- time step
-def stable_dt(scenario, safety=SAFETY):
+def stable_dt(scenario: Scenario, safety: float = SAFETY) -> float:
     """``min(scenario.dt, safety x RK4 stability limit, RK4 accuracy limit)``.
 
     The accuracy limit (:attr:`ttbis_core.System.accuracy_limit`) keeps every reported
     channel converged where a setting raises the system's frequencies (stiff pads,
     short spans).
+
+    Parameters
+    ----------
+    scenario : Scenario
+        The setting.
+    safety : float
+        Fraction of the stability limit used.
+
+    Returns
+    -------
+    float
+        The time step (s); the scenario's own for Newmark.
     """
     if scenario.method != "rk4":
         return scenario.dt
@@ -99,11 +170,27 @@ def stable_dt(scenario, safety=SAFETY):
     return float(min(scenario.dt, safety * system.rk4_limit, accuracy))
 
 
-def with_stable_dt(points, case=CASE, base=None):
+def with_stable_dt(
+    points: Iterable[Mapping], case: str = CASE, base: Mapping | None = None
+) -> list[dict]:
     """The grid points with a ``dt`` entry each: the case's dt, or less where it is unstable.
 
     The stability limit depends on the configuration, not on the speed, and is cached per
     configuration, so this is cheap for a speed sweep and a few seconds for a span sweep.
+
+    Parameters
+    ----------
+    points : iterable of dict
+        Overrides of each point.
+    case : str
+        Case name.
+    base : dict, optional
+        Fixed overrides applied first.
+
+    Returns
+    -------
+    list of dict
+        The points, each with ``dt`` (:func:`stable_dt`).
     """
     points = [dict(p) for p in points]
     for p in points:
@@ -111,8 +198,44 @@ def with_stable_dt(points, case=CASE, base=None):
     return points
 
 
+def stability_table(scenarios: Mapping[str, Scenario]) -> pd.DataFrame:
+    """DOFs, highest eigenfrequency and RK4 step limit of each scenario.
+
+    Parameters
+    ----------
+    scenarios : dict
+        ``{label: Scenario}``.
+
+    Returns
+    -------
+    pandas.DataFrame
+        Indexed by variant: ``DOFs``, ``highest |lambda| (rad/s)``, ``as frequency (Hz)``,
+        ``RK4 limit (s)``.
+    """
+    rows = {}
+    for name, sc in scenarios.items():
+        system = assemble(sc)
+        rows[name] = {
+            "DOFs": system.n,
+            "highest |lambda| (rad/s)": system.highest_frequency,
+            "as frequency (Hz)": system.highest_frequency / (2.0 * np.pi),
+            "RK4 limit (s)": system.rk4_limit,
+        }
+    out = pd.DataFrame.from_dict(rows, orient="index")
+    out.index.name = "variant"
+    return out
+
+
 # --------------------------------------------------------------------------- running
-def both_models(grid, *, base=None, case=CASE, outputs=SWEPT, progress=True, map=None):
+def both_models(
+    grid: Mapping[str, Sequence],
+    *,
+    base: Mapping | None = None,
+    case: str = CASE,
+    outputs: Sequence[str] = SWEPT,
+    progress: bool = True,
+    map: object = None,
+) -> pd.DataFrame:
     """Sweep ``grid`` for TBI and TTBIS, with a stable ``dt`` at every point.
 
     Parameters
@@ -121,6 +244,8 @@ def both_models(grid, *, base=None, case=CASE, outputs=SWEPT, progress=True, map
         ``name -> list of values`` (all combinations).
     base : dict, optional
         Fixed overrides of every run.
+    case : str
+        Case name.
     outputs : list of str
         Output columns (or patterns) to tabulate.
     progress : bool
@@ -132,8 +257,9 @@ def both_models(grid, *, base=None, case=CASE, outputs=SWEPT, progress=True, map
     -------
     pandas.DataFrame
         The sweep table: ``with_track``, the grid's columns, ``dt``, ``peak.*``, ``time.*``,
-        ``status``, ``warnings`` (see :func:`warning_counts`). Failed runs raise (a study
-        is not complete without them).
+        ``status``, ``warnings`` (see :func:`warning_counts`); ``attrs["outputs"]`` holds
+        the outputs' declarations (:func:`declared_outputs`). Failed runs raise (a study is not
+        complete without them).
     """
     points = with_stable_dt(grid_points({"with_track": [False, True], **grid}), case, base)
     with warnings.catch_warnings():
@@ -145,11 +271,25 @@ def both_models(grid, *, base=None, case=CASE, outputs=SWEPT, progress=True, map
     bad = table[table["status"] != "ok"]
     if len(bad):
         raise RuntimeError(f"{len(bad)} runs failed, first: {bad['status'].iloc[0]}")
+    table.attrs["outputs"] = declared_outputs(case, base)
     return table
 
 
-def warning_counts(table, by="with_track"):
-    """How many runs of a sweep warned of a tensile wheel-rail force, per ``by`` value."""
+def warning_counts(table: pd.DataFrame, by: str = "with_track") -> pd.DataFrame:
+    """How many runs of a sweep warned of a tensile wheel-rail force, per ``by`` value.
+
+    Parameters
+    ----------
+    table : pandas.DataFrame
+        A sweep table with a ``warnings`` column.
+    by : str
+        The column to group by.
+
+    Returns
+    -------
+    pandas.DataFrame
+        ``runs`` and ``tensile contact`` per value (per model for ``with_track``).
+    """
     lost = table["warnings"].fillna("").str.contains("tensile")
     out = pd.DataFrame(
         {"runs": table.groupby(by).size(), "tensile contact": lost.groupby(table[by]).sum()}
@@ -159,50 +299,118 @@ def warning_counts(table, by="with_track"):
     return out
 
 
-def speed_sweep(speeds=SPEEDS, **kwargs):
-    """Peaks for each speed (m/s), both models (Fig. 14-16): 2 x len(speeds) passages."""
+def speed_sweep(speeds: Iterable[float] = SPEEDS, **kwargs: object) -> pd.DataFrame:
+    """Peaks for each speed (m/s), both models (Fig. 14-16): 2 x len(speeds) passages.
+
+    Parameters
+    ----------
+    speeds : iterable of float
+        Speeds (m/s).
+    **kwargs
+        Passed to :func:`both_models`.
+
+    Returns
+    -------
+    pandas.DataFrame
+        The sweep table.
+    """
     return both_models({"speed": [float(v) for v in speeds]}, **kwargs)
 
 
-def span_sweep(lengths=LENGTHS, speed=REFERENCE_SPEED, **kwargs):
+def span_sweep(
+    lengths: Iterable[float] = LENGTHS, speed: float = REFERENCE_SPEED, **kwargs: object
+) -> pd.DataFrame:
     """Peaks for each span (m) at ``speed``, both models (Fig. 20-21).
 
     The bridge beams keep the reference beams' EI and mu, so their frequencies fall as
     ``1 / L^2`` (the paper does not say how the bridge changes with its span).
+
+    Parameters
+    ----------
+    lengths : iterable of float
+        Spans (m).
+    speed : float
+        Speed (m/s).
+    **kwargs
+        Passed to :func:`both_models`.
+
+    Returns
+    -------
+    pandas.DataFrame
+        The sweep table.
     """
     base = {**kwargs.pop("base", {}), "speed": float(speed)}
     return both_models({"bridge.length": [float(L) for L in lengths]}, base=base, **kwargs)
 
 
-def simulate(case=CASE, overrides=None):
-    """One passage with a stable ``dt``, cached (shared with the panels).
+def cached_simulate(scenario: Scenario) -> Result:
+    """:func:`ttbis_core.simulate` of exactly ``scenario``, cached in :data:`RUNS`.
 
-    Contact-loss warnings are not printed but kept in ``result.info["contact_loss"]``;
-    :func:`contact_loss` tabulates where and when the contacts went tensile.
+    Parameters
+    ----------
+    scenario : Scenario
+        The scenario (scenarios hash).
+
+    Returns
+    -------
+    Result
+        Shared with later calls for the same scenario (results are immutable).
+    """
+    return RUNS.get(scenario, lambda: simulate_scenario(scenario))
+
+
+def simulate(case: str = CASE, overrides: Mapping | None = None) -> Result:
+    """One passage with a stable ``dt`` (:func:`stable_dt`), cached (:func:`cached_simulate`).
+
+    Contact-loss warnings are not printed; the result keeps the message in
+    ``result.info["contact_loss"]``, and :func:`contact_loss` tabulates where and when the
+    contacts went tensile.
+
+    Parameters
+    ----------
+    case : str
+        Case name.
+    overrides : dict, optional
+        Overrides of the case.
+
+    Returns
+    -------
+    Result
     """
     sc = load_case(case, overrides)
     dt = stable_dt(sc)
     if dt != sc.dt:
         sc = load_case(case, {**(overrides or {}), "dt": dt})
-    with warnings.catch_warnings(record=True) as caught:
-        warnings.simplefilter("always", ContactLossWarning)
-        result = cached_simulate(sc)
-    lost = [str(w.message) for w in caught if issubclass(w.category, ContactLossWarning)]
-    if lost:
-        result.info["contact_loss"] = lost[0]
-    return result
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", ContactLossWarning)
+        return cached_simulate(sc)
 
 
 LATERAL = ["car0.sway", "car0.roll", "car0.yaw", "car0.sway.acc", "car0.roll.acc"]
 
 
-def geometric_stiffness_effect(columns=LATERAL, case=CASE, base=None):
+def geometric_stiffness_effect(
+    columns: Sequence[str] = LATERAL, case: str = CASE, base: Mapping | None = None
+) -> pd.DataFrame:
     """Peaks with and without the geometric stiffness of the preloads, both models.
 
     The paper's printed equations leave out the linearised moment of the static
-    preloads; ours include it (``geometric_stiffness = True``). Returns a table indexed
-    by model (TBI, TTBIS) with the peaks of ``columns`` with (``on``) and without
-    (``off``) it and their ratio.
+    preloads; ours include it (``geometric_stiffness = True``).
+
+    Parameters
+    ----------
+    columns : sequence of str
+        Outputs compared.
+    case : str
+        Case name.
+    base : dict, optional
+        Fixed overrides.
+
+    Returns
+    -------
+    pandas.DataFrame
+        Indexed by model (TBI, TTBIS) and output: the peaks with (``on``) and without
+        (``off``) it and their ratio.
     """
     rows = {}
     for with_track in (False, True):
@@ -223,13 +431,46 @@ def geometric_stiffness_effect(columns=LATERAL, case=CASE, base=None):
     return table
 
 
-def runs(settings, case=CASE, base=None):
-    """``{label: Result}`` for ``settings = {label: overrides}`` (see :func:`simulate`)."""
+def runs(
+    settings: Mapping[str, Mapping], case: str = CASE, base: Mapping | None = None
+) -> dict[str, Result]:
+    """``{label: Result}`` for ``settings = {label: overrides}`` (see :func:`simulate`).
+
+    Parameters
+    ----------
+    settings : dict
+        ``{label: overrides}``.
+    case : str
+        Case name.
+    base : dict, optional
+        Overrides applied before each setting's.
+
+    Returns
+    -------
+    dict
+        ``{label: Result}``.
+    """
     return {label: simulate(case, {**(base or {}), **ov}) for label, ov in settings.items()}
 
 
-def span_runs(lengths=(20.0, 40.0, 60.0, 80.0), speed=REFERENCE_SPEED):
-    """Histories for a few spans, both models: ``{model: {"L = .. m": Result}}`` (Fig. 17-19)."""
+def span_runs(
+    lengths: Iterable[float] = (20.0, 40.0, 60.0, 80.0), speed: float = REFERENCE_SPEED
+) -> dict[str, dict[str, Result]]:
+    """Histories for a few spans, both models (Fig. 17-19).
+
+    Parameters
+    ----------
+    lengths : iterable of float
+        Spans (m).
+    speed : float
+        Speed (m/s).
+
+    Returns
+    -------
+    dict
+        ``{model: {"L = .. m": Result}}``.
+    """
+    lengths = list(lengths)
     return {
         MODELS[wt]: runs(
             {f"L = {L:g} m": {"bridge.length": float(L)} for L in lengths},
@@ -239,13 +480,47 @@ def span_runs(lengths=(20.0, 40.0, 60.0, 80.0), speed=REFERENCE_SPEED):
     }
 
 
-def factor_label(name, factor):
-    """``"0.1 x k_p"`` for ``track.kp`` and 0.1."""
+def factor_label(name: str, factor: float) -> str:
+    """``"0.1 x k_p"`` for ``track.kp`` and 0.1.
+
+    Parameters
+    ----------
+    name : str
+        A stiffness parameter (``track.kp``, ``track.kb``).
+    factor : float
+        Multiple of its reference value.
+
+    Returns
+    -------
+    str
+    """
     return f"{factor:g} x k_{name.split('.')[-1][1:]}"
 
 
-def stiffness_runs(name, factors=FACTORS, speed=REFERENCE_SPEED, base=None):
-    """Histories with parameter ``name`` at ``factors`` times its reference, with track."""
+def stiffness_runs(
+    name: str,
+    factors: Iterable[float] = FACTORS,
+    speed: float = REFERENCE_SPEED,
+    base: Mapping | None = None,
+) -> dict[str, Result]:
+    """Histories with parameter ``name`` at ``factors`` times its reference, with track.
+
+    Parameters
+    ----------
+    name : str
+        The parameter (``track.kp``, ``track.kb``).
+    factors : iterable of float
+        Multiples of its reference value.
+    speed : float
+        Speed (m/s).
+    base : dict, optional
+        Fixed overrides.
+
+    Returns
+    -------
+    dict
+        ``{factor label: Result}`` (:func:`factor_label`).
+    """
     ref = reference_value(name)
     return runs(
         {factor_label(name, f): {name: f * ref} for f in factors},
@@ -253,8 +528,19 @@ def stiffness_runs(name, factors=FACTORS, speed=REFERENCE_SPEED, base=None):
     )
 
 
-def time_steps(results):
-    """The time step each run used and the RK4 stability limit of its system."""
+def time_steps(results: Mapping[object, Result]) -> pd.DataFrame:
+    """The time step each run used and the RK4 stability limit of its system.
+
+    Parameters
+    ----------
+    results : dict
+        ``{label: Result}``.
+
+    Returns
+    -------
+    pandas.DataFrame
+        Indexed by label: ``dt (s)``, ``RK4 limit (s)``.
+    """
     rows = {
         str(label): {"dt (s)": r.scenario.dt, "RK4 limit (s)": assemble(r.scenario).rk4_limit}
         for label, r in results.items()
@@ -262,13 +548,30 @@ def time_steps(results):
     return pd.DataFrame.from_dict(rows, orient="index")
 
 
-def local_track_deflection(factors=FACTORS, name="track.kp", case=CASE):
+def local_track_deflection(
+    factors: Iterable[float] = FACTORS, name: str = "track.kp", case: str = CASE
+) -> pd.DataFrame:
     """Static deflection of a rail on its track under one static wheel load (no bridge).
 
     A back-of-the-envelope check, independent of the model: the rail as an infinite
     Euler-Bernoulli beam on a Winkler foundation whose modulus is the pad, ballast and
     subgrade springs in series, smeared over the sleeper spacing: ``y = P beta / (2 k)``,
     ``beta = (k / 4 EI)^(1/4)``. ``P`` is the model's static wheel load.
+
+    Parameters
+    ----------
+    factors : iterable of float
+        Multiples of the parameter's reference value.
+    name : str
+        The stiffness varied (``track.kp``).
+    case : str
+        Case name.
+
+    Returns
+    -------
+    pandas.DataFrame
+        Indexed by setting: ``wheel load (N)``, ``foundation modulus (N/m^2)``,
+        ``deflection (m)``.
     """
     rows = []
     ref = reference_value(name, case)
@@ -289,13 +592,33 @@ def local_track_deflection(factors=FACTORS, name="track.kp", case=CASE):
     return pd.DataFrame(rows).set_index("setting")
 
 
-def wagon_runs(counts=range(1, 9), speed=REFERENCE_SPEED):
-    """Histories of trains of ``counts`` cars (motor car plus ``n - 1`` wagons): ``{n: Result}``."""
+def wagon_runs(
+    counts: Iterable[int] = range(1, 9), speed: float = REFERENCE_SPEED
+) -> dict[int, Result]:
+    """Histories of trains of ``counts`` cars (motor car plus ``n - 1`` wagons).
+
+    Parameters
+    ----------
+    counts : iterable of int
+        Numbers of cars.
+    speed : float
+        Speed (m/s).
+
+    Returns
+    -------
+    dict
+        ``{n: Result}``.
+    """
     return {n: simulate(CASE, {"cars": int(n), "speed": float(speed)}) for n in counts}
 
 
-def contact_loss(results):
+def contact_loss(results: Mapping[object, Result]) -> pd.DataFrame:
     """The most tensile wheel-rail force of each run that had one, where and when.
+
+    Parameters
+    ----------
+    results : dict
+        ``{label: Result}``.
 
     Returns
     -------
@@ -312,11 +635,12 @@ def contact_loss(results):
         if low.min() >= 0:
             continue
         name = low.idxmin()
-        t = float(r.frame[name].idxmin())
+        history = r.frame[name]
+        t = float(history.idxmin())
         rows[str(label)] = {
             "contact": name,
             "min force (N)": float(low[name]),
-            "static (N)": float(r.frame[name].iloc[0]),
+            "static (N)": float(history.iloc[0]),
             "t (s)": t,
             "x (m)": contacts[name] + r.scenario.speed * t,
             "L (m)": r.scenario.bridge.length,
@@ -325,9 +649,215 @@ def contact_loss(results):
     return pd.DataFrame.from_dict(rows, orient="index", columns=columns)
 
 
+# --------------------------------------------------------------------------- panel settings
+def track_pair(scenario: Scenario) -> dict[str, Result]:
+    """The setting with both structure models: ``{TBI: Result, TTBIS: Result}``.
+
+    The scenario's own model is run as it is (:func:`ttbis_core.simulate`), the other one
+    with ``with_track`` switched, everything else the same. Not cached: a panel caches
+    what it computes.
+
+    Parameters
+    ----------
+    scenario : Scenario
+        The setting (either model).
+
+    Returns
+    -------
+    dict
+        ``{plotting.TBI: Result, plotting.TTBIS: Result}``, TBI first.
+    """
+    own = simulate_scenario(scenario)
+    other = simulate_scenario(with_overrides(scenario, {"with_track": not scenario.with_track}))
+    tbi, ttbis = (other, own) if scenario.with_track else (own, other)
+    return {plotting.TBI: tbi, plotting.TTBIS: ttbis}
+
+
+def time_step_pair(scenario: Scenario, reference_dt: float = 1e-4) -> dict[str, Result]:
+    """The setting at its own time step and at ``reference_dt``.
+
+    The reference run stores its history at the same times (``output_every`` scaled).
+
+    Parameters
+    ----------
+    scenario : Scenario
+        The setting.
+    reference_dt : float
+        The finer time step (s).
+
+    Returns
+    -------
+    dict
+        ``{"dt = <dt> s": Result, "dt = <reference_dt> s": Result}``, the setting first.
+    """
+    every = max(1, int(round(scenario.dt * scenario.output_every / reference_dt)))
+    result = simulate_scenario(scenario)
+    reference = simulate_scenario(
+        with_overrides(scenario, {"dt": reference_dt, "output_every": every})
+    )
+    return {f"dt = {scenario.dt:.3g} s": result, f"dt = {reference_dt:.3g} s": reference}
+
+
+def reference_solution_pair(
+    scenario: Scenario,
+    solution: Callable[[Scenario], pd.DataFrame],
+    ours: str = "ttbis (RK4)",
+    label: str = "reference",
+) -> dict[str, object]:
+    """Our run of the setting and an independent reference solution of it.
+
+    Parameters
+    ----------
+    scenario : Scenario
+        The setting.
+    solution : callable
+        ``solution(scenario) -> DataFrame`` indexed by time, e.g.
+        :func:`ttbis_core.reference.sprung_mass`.
+    ours : str
+        Label of our run.
+    label : str
+        Label of the reference.
+
+    Returns
+    -------
+    dict
+        ``{ours: Result, label: DataFrame}``.
+    """
+    return {ours: simulate_scenario(scenario), label: solution(scenario)}
+
+
+def reference_setting_pair(
+    scenario: Scenario, reference: Mapping, label: str = "reference"
+) -> dict[str, Result]:
+    """The setting and the same setting with ``reference`` overrides applied on top.
+
+    Parameters
+    ----------
+    scenario : Scenario
+        The setting.
+    reference : dict
+        Overrides of the reference setting (e.g. the reference pad and ballast
+        stiffnesses).
+    label : str
+        Label of the reference run.
+
+    Returns
+    -------
+    dict
+        ``{label: Result, "this setting": Result}``, the reference first.
+    """
+    ref = simulate_scenario(with_overrides(scenario, reference))
+    return {label: ref, "this setting": simulate_scenario(scenario)}
+
+
+def factor_transforms(names: Iterable[str], case: str = CASE) -> dict[str, Callable]:
+    """Panel transforms for sliders that show a factor of the reference value.
+
+    Parameters
+    ----------
+    names : iterable of str
+        Parameters (``track.kp``, ``track.kb``).
+    case : str
+        Case whose values are the references.
+
+    Returns
+    -------
+    dict
+        ``{name: f(factor) -> {name: factor x reference}}``.
+    """
+    return {name: _Factor(name, reference_value(name, case)) for name in names}
+
+
+class _Factor:
+    """``factor -> {name: factor x reference}`` (a class, so the reference is bound)."""
+
+    def __init__(self, name, reference):
+        self.name, self.reference = name, reference
+
+    def __call__(self, factor):
+        return {self.name: float(factor) * self.reference}
+
+
+class StableDt:
+    """Panel transform: ``value -> {name: value, "dt": dt}`` with a ``dt`` stable for both models.
+
+    For sliders whose parameter moves the RK4 stability limit (the span): ``dt`` is
+    :func:`stable_dt` of the setting, the smaller of TBI's and TTBIS's.
+
+    Parameters
+    ----------
+    name : str
+        The slider's parameter (``bridge.length``).
+    case : str
+        Case name.
+    base : dict, optional
+        Fixed overrides.
+
+    Attributes
+    ----------
+    name : str
+        The slider's parameter.
+    case : str
+        Case name.
+    base : dict
+        Fixed overrides.
+    """
+
+    def __init__(self, name: str, case: str = CASE, base: Mapping | None = None) -> None:
+        self.name, self.case, self.base = name, case, dict(base or {})
+
+    def __call__(self, value: float) -> dict:
+        """The overrides of a slider value.
+
+        Parameters
+        ----------
+        value : float
+            The slider's value.
+
+        Returns
+        -------
+        dict
+            ``{name: value, "dt": dt}``.
+        """
+        ov = {**self.base, self.name: value}
+        dt = min(stable_dt(load_case(self.case, {**ov, "with_track": wt})) for wt in (False, True))
+        return {self.name: value, "dt": dt}
+
+
+def panel_dt(corners: Iterable[Mapping], case: str = CASE) -> float:
+    """One ``dt`` stable for every slider setting: the smallest over ``corners``.
+
+    Parameters
+    ----------
+    corners : iterable of dict
+        Overrides of the extreme settings.
+    case : str
+        Case name.
+
+    Returns
+    -------
+    float
+        The time step (s).
+    """
+    return min(stable_dt(load_case(case, ov)) for ov in corners)
+
+
 # --------------------------------------------------------------------------- resonance
-def critical_speeds(scenario=None, vmax=np.inf):
-    """Critical speeds ``v = d f_j`` (Eq. 20, i = 1) up to ``vmax``, as plot marks ``{text: v}``."""
+def critical_speeds(scenario: Scenario | None = None, vmax: float = np.inf) -> dict[str, float]:
+    """Critical speeds ``v = d f_j`` (Eq. 20, i = 1) up to ``vmax``, as plot marks.
+
+    Parameters
+    ----------
+    scenario : Scenario, optional
+        Default: the paper's case.
+    vmax : float
+        Largest speed (m/s).
+
+    Returns
+    -------
+    dict
+        ``{"R1: 18.1 m/s": 18.1, ...}``.
+    """
     modes = bridge_modes(scenario or load_case(CASE))
     modes = modes[modes["critical_speed_m_s"] <= vmax]
     return {
@@ -336,13 +866,35 @@ def critical_speeds(scenario=None, vmax=np.inf):
     }
 
 
-def resonant_lengths(scenario=None, speed=REFERENCE_SPEED, lmax=np.inf, modes=(1, 2)):
-    """Spans at which ``d f_j(L) = v`` (Eq. 20, i = 1) with EI and mu fixed: ``{text: L}``.
+def resonant_lengths(
+    scenario: Scenario | None = None,
+    speed: float = REFERENCE_SPEED,
+    lmax: float = np.inf,
+    modes: Iterable[int] = (1, 2),
+) -> dict[str, float]:
+    """Spans at which ``d f_j(L) = v`` (Eq. 20, i = 1) with EI and mu fixed, as plot marks.
 
     ``f_j(L) = f_j(1 m) / L^2``, so ``L = sqrt(d f_j(1 m) / v)``.
+
+    Parameters
+    ----------
+    scenario : Scenario, optional
+        Default: the paper's case.
+    speed : float
+        Speed (m/s).
+    lmax : float
+        Longest span (m).
+    modes : iterable of int
+        Mode numbers.
+
+    Returns
+    -------
+    dict
+        ``{"R1: 23.3 m": 23.3, ...}``.
     """
     sc = scenario or load_case(CASE)
     d = characteristic_length(sc)
+    modes = list(modes)
     out = {}
     for side in ("right", "left"):
         beam = getattr(sc.bridge, side)
@@ -353,19 +905,47 @@ def resonant_lengths(scenario=None, speed=REFERENCE_SPEED, lmax=np.inf, modes=(1
     return out
 
 
-def band_edges(values, lo, hi):
-    """Band limits halfway between successive values (e.g. critical speeds) within [lo, hi]."""
+def band_edges(values: Iterable[float], lo: float, hi: float) -> list[float]:
+    """Band limits halfway between successive values (e.g. critical speeds) within [lo, hi].
+
+    Parameters
+    ----------
+    values : iterable of float
+        The values.
+    lo, hi : float
+        The range.
+
+    Returns
+    -------
+    list of float
+        ``[lo, midpoints..., hi]``.
+    """
     v = sorted(x for x in values if lo < x < hi)
     return [lo] + [0.5 * (a + b) for a, b in zip(v[:-1], v[1:], strict=True)] + [hi]
 
 
-def band_peaks(table, x, column, edges, by="with_track"):
+def band_peaks(
+    table: pd.DataFrame, x: str, column: str, edges: Sequence[float], by: str = "with_track"
+) -> pd.DataFrame:
     """The most prominent local maximum of ``peak.<column>`` in each band of ``x``.
 
     A local maximum's prominence is its height above the higher of the two lowest points
     between it and a higher curve value (:func:`scipy.signal.find_peaks`); a band's
     peak is its most prominent one, so a curve still rising at a band's edge does not
     count as a peak there.
+
+    Parameters
+    ----------
+    table : pandas.DataFrame
+        A sweep table.
+    x : str
+        The swept parameter's column.
+    column : str
+        The output (without ``peak.``).
+    edges : sequence of float
+        Band limits (:func:`band_edges`).
+    by : str
+        Column with one curve per value.
 
     Returns
     -------
@@ -390,21 +970,62 @@ def band_peaks(table, x, column, edges, by="with_track"):
     return pd.DataFrame(rows)
 
 
-def speed_bands(scenario=None, vmin=2.0, vmax=150.0):
-    """Speed bands around the right beam's critical speeds ``v_cr,j`` up to ``vmax``."""
+def speed_bands(
+    scenario: Scenario | None = None, vmin: float = 2.0, vmax: float = 150.0
+) -> list[float]:
+    """Speed bands around the right beam's critical speeds ``v_cr,j`` up to ``vmax``.
+
+    Parameters
+    ----------
+    scenario : Scenario, optional
+        Default: the paper's case.
+    vmin, vmax : float
+        The speed range (m/s).
+
+    Returns
+    -------
+    list of float
+        Band edges (:func:`band_edges`).
+    """
     modes = bridge_modes(scenario or load_case(CASE))
     right = modes[modes["beam"] == "right"]["critical_speed_m_s"]
     return band_edges(right, vmin, vmax)
 
 
-def residual(result, column="bridge.right.mid"):
-    """Largest ``|column|`` after the last axle has left the bridge (free vibration)."""
+def residual(result: Result, column: str = "bridge.right.mid") -> float:
+    """Largest ``|column|`` after the last axle has left the bridge (free vibration).
+
+    Parameters
+    ----------
+    result : Result
+        A run.
+    column : str
+        The output.
+
+    Returns
+    -------
+    float
+    """
     f = result.frame[column]
     return float(f[f.index > plotting.crossing_time(result.scenario)].abs().max())
 
 
-def wagon_table(results, column="bridge.right.mid"):
-    """Peak during the run and residual amplitude after the train left, per number of cars."""
+def wagon_table(results: Mapping[int, Result], column: str = "bridge.right.mid") -> pd.DataFrame:
+    """Peak during the run and residual amplitude after the train left, per number of cars.
+
+    Parameters
+    ----------
+    results : dict
+        ``{cars: Result}`` (:func:`wagon_runs`).
+    column : str
+        The output.
+
+    Returns
+    -------
+    pandas.DataFrame
+        Indexed by wagons: ``cars``, ``peak``, ``peak time (s)``, ``leaves at (s)``,
+        ``residual``; ``attrs`` name the ``column`` and hold its declaration.
+    """
     rows = []
     for n, r in results.items():
         rows.append(
@@ -417,16 +1038,30 @@ def wagon_table(results, column="bridge.right.mid"):
                 "residual": residual(r, column),
             }
         )
-    return pd.DataFrame(rows).set_index("wagons")
+    table = pd.DataFrame(rows).set_index("wagons")
+    table.attrs["column"] = column
+    declared = plotting.declaration(column, results)
+    table.attrs["outputs"] = {} if declared is None else {column: declared}
+    return table
 
 
-def loading_frequencies(scenario=None):
+def loading_frequencies(scenario: Scenario | None = None) -> pd.DataFrame:
     """The train as a periodic load: car spacing, loading frequency, bridge f1 and their ratio.
 
     With cars ``s`` apart at speed ``v`` the loads repeat every ``T = s / v`` (loading
     frequency ``f_v = v / s``). After the train has left, mode 1 rings with the sum of one
     contribution per car, each delayed by ``T``: ``N`` equal contributions cancel when
     ``N f_1 T`` is a whole number, i.e. for ``N = k f_v / f_1`` cars.
+
+    Parameters
+    ----------
+    scenario : Scenario, optional
+        Default: the paper's case.
+
+    Returns
+    -------
+    pandas.DataFrame
+        One row per beam.
     """
     sc = scenario or load_case(CASE)
     s = car_centre_spacing(sc.vehicle)
@@ -451,284 +1086,45 @@ def loading_frequencies(scenario=None):
     return pd.DataFrame(rows).set_index("beam")
 
 
-def per_car(result, motions=("bounce", "sway", "bounce.acc", "sway.acc", "pitch", "roll")):
-    """``{car label: DataFrame}`` with columns ``car0.<motion>`` for every car of the train.
+def car_peaks(result: Result, motion: str = "bounce") -> pd.DataFrame:
+    """Peak and time of the peak of ``car<k>.<motion>`` for every car of a train.
 
-    Each car's columns are renamed to car 0's, so :func:`ttbis_core.plotting.histories`
-    draws one curve per car.
+    Parameters
+    ----------
+    result : Result
+        A run of a train.
+    motion : str
+        The car-body motion.
+
+    Returns
+    -------
+    pandas.DataFrame
+        Indexed by car label: ``peak``, ``time (s)``.
     """
-    out = {}
-    for k in range(result.scenario.vehicle.cars):
-        cols = {f"car{k}.{m}": f"car0.{m}" for m in motions}
-        out[car_label(k)] = result.frame[list(cols)].rename(columns=cols)
-    return out
-
-
-def car_peaks(result, motion="bounce"):
-    """Peak and time of the peak of ``car<k>.<motion>`` for every car of a train."""
+    peaks, times = result.peaks(), result.peak_times()
     rows = {
-        car_label(k): {
-            "peak": float(result.peaks()[f"car{k}.{motion}"]),
-            "time (s)": float(result.peak_times()[f"car{k}.{motion}"]),
+        plotting.car_label(k): {
+            "peak": float(peaks[f"car{k}.{motion}"]),
+            "time (s)": float(times[f"car{k}.{motion}"]),
         }
         for k in range(result.scenario.vehicle.cars)
     }
     return pd.DataFrame.from_dict(rows, orient="index")
 
 
-def wagons_label(cars):
-    """``N_w = 3`` for a train of 4 cars (the paper's number of wagons behind the motor car)."""
-    return f"N_w = {cars - 1}"
-
-
-def car_label(k):
-    """``motor car`` for car 0, ``wagon k`` after it."""
-    return "motor car" if k == 0 else f"wagon {k}"
-
-
-# --------------------------------------------------------------------------- plotting
-_XLABELS = {"speed": "speed v (m/s)", "bridge.length": "span L (m)"}
-
-
-def _peak_label(column):
-    return "peak " + plotting.label(column)
-
-
-def _by_labels(by, values):
-    if by == "with_track":
-        return {v: MODELS[bool(v)] for v in values}
-    return {v: f"{by} = {v}" for v in values}
-
-
-def plot_sweep(
-    table,
-    x,
-    columns,
-    by="with_track",
-    marks=None,
-    ncols=2,
-    xlabel=None,
-    title=None,
-    axes=None,
-    highlight=None,
-):
-    """Peaks against a swept parameter, one panel per output, one curve per ``by`` value.
+def wagons_label(cars: int) -> str:
+    """``N_w = 3`` for a train of 4 cars (the paper's number of wagons behind the motor car).
 
     Parameters
     ----------
-    table : pandas.DataFrame
-        A sweep table (``peak.<column>`` columns).
-    x : str
-        The swept parameter's column (``speed``, ``bridge.length``).
-    columns : list of str
-        Outputs (without the ``peak.`` prefix).
-    by : str
-        Column whose values get one curve each (default the structure model).
-    marks : dict, optional
-        ``{text: x}``: dotted vertical lines (critical speeds, resonant spans).
-    highlight : dict, optional
-        ``{by value: {column: (x, y)}}``: a marker per curve (the panel's setting).
-    axes : array of Axes, optional
-        Draw into these (one per column) instead of a new figure.
+    cars : int
+        Cars in the train.
 
     Returns
     -------
-    matplotlib.figure.Figure
+    str
     """
-    import matplotlib.pyplot as plt
-
-    columns = list(columns)
-    if axes is None:
-        nrows = int(np.ceil(len(columns) / ncols))
-        fig, axs = plt.subplots(
-            nrows, ncols, figsize=(5.2 * ncols, 2.6 * nrows + 0.6), sharex=True, squeeze=False
-        )
-        axs = axs.ravel()
-        for ax in axs[len(columns) :]:
-            ax.set_visible(False)
-    else:
-        axs = np.atleast_1d(axes).ravel()
-        fig = axs[0].figure
-    values = sorted(table[by].unique())
-    names = _by_labels(by, values)
-    for k, (ax, col) in enumerate(zip(axs, columns, strict=False)):
-        for j, value in enumerate(values):
-            g = table[table[by] == value].sort_values(x)
-            line = ax.plot(g[x], g[f"peak.{col}"], _STYLES[j % 4], lw=1.3, label=names[value])
-            if highlight and value in highlight:
-                hx, hy = highlight[value][col]
-                ax.plot([hx], [hy], "o", color=line[0].get_color(), ms=6, mfc="none", mew=1.5)
-        for i, (text, xv) in enumerate(sorted((marks or {}).items(), key=lambda m: m[1])):
-            # labels of neighbouring marks at alternating heights, on the first panel only
-            label = text if k == 0 else None
-            plotting.mark(ax, xv, label, height=0.98 - 0.3 * (i % 2), fontsize=6, lw=0.7)
-        ax.set_ylabel(_peak_label(col), fontsize=8)
-        ax.set_title(
-            f"({chr(97 + k)}) {_peak_label(col).rsplit(' (', 1)[0]}", fontsize=9, loc="left"
-        )
-        ax.ticklabel_format(axis="y", style="sci", scilimits=(-3, 3))
-    shown = list(axs[: len(columns)])
-    for ax in shown[-(ncols if axes is None else 1) :]:
-        ax.set_xlabel(xlabel or _XLABELS.get(x, x))
-    if len(values) > 1:
-        shown[0].legend(fontsize=8, loc="best")
-    if title and axes is None:
-        fig.suptitle(title, fontsize=10)
-    if axes is None:
-        fig.tight_layout()
-    return fig
-
-
-def sweep_panel(table, x, columns=PANEL, case=CASE, marks=None, after=1.0):
-    """A :class:`~ttbis_core.widgets.Panel` plot function for a swept parameter ``x``.
-
-    Left: the histories of both models at the panel's setting (up to ``after`` s past the
-    passage). Right: the precomputed peak curves of ``table`` with a marker at the setting.
-    """
-
-    def plot(result, overrides):
-        import matplotlib.pyplot as plt
-
-        pair = plotting.track_pair(result, overrides, case)
-        sc = result.scenario
-        fig, axs = plt.subplots(
-            len(columns), 2, figsize=(12.0, 2.3 * len(columns) + 0.8), squeeze=False
-        )
-        tmin, tmax = plotting.passage_window(sc, after)
-        plotting.histories(
-            pair,
-            columns,
-            tmin=tmin,
-            tmax=tmax,
-            axes=axs[:, 0],
-            marks={"last axle leaves": plotting.crossing_time(sc)},
-            panel_letters=False,
-        )
-        here = float(flatten(sc)[x])
-        highlight = {
-            wt: {c: (here, float(run.peaks()[c])) for c in columns}
-            for wt, run in zip((False, True), pair.values(), strict=True)
-        }
-        plot_sweep(table, x, columns, marks=marks, axes=axs[:, 1], highlight=highlight)
-        fig.suptitle(f"{x} = {here:g}: histories (left), peaks over the sweep (right)", fontsize=10)
-        fig.tight_layout()
-        return fig
-
-    return plot
-
-
-def versus_reference(columns, reference, label="reference", ncols=2, after=2.0):
-    """A Panel plot function: the panel's run against the same setting with ``reference``.
-
-    ``reference`` is a dict of overrides applied on top of the panel's (e.g. the
-    reference pad and ballast stiffnesses).
-    """
-
-    def plot(result, overrides):
-        ref = cached_simulate(load_case(CASE, {**overrides, **reference}))
-        tmin, tmax = plotting.passage_window(result.scenario, after)
-        return plotting.histories(
-            {label: ref, "this setting": result},
-            columns,
-            tmin=tmin,
-            tmax=tmax,
-            ncols=ncols,
-            styles={label: {"color": "0.4"}},
-        )
-
-    return plot
-
-
-def train_panel(columns=("car0.bounce", "bridge.right.mid"), after=2.0):
-    """A Panel plot function for a train: every car's body bounce, and the bridge midpoint."""
-
-    def plot(result, overrides):
-        sc = result.scenario
-        cars = per_car(
-            result, motions=[c.split(".", 1)[1] for c in columns if c.startswith("car0")]
-        )
-        tmin, tmax = plotting.passage_window(sc, after)
-        import matplotlib.pyplot as plt
-
-        fig, axs = plt.subplots(
-            len(columns), 1, figsize=(9.0, 2.4 * len(columns) + 0.8), squeeze=False
-        )
-        for ax, col in zip(axs[:, 0], columns, strict=True):
-            runs_ = cars if col.startswith("car0") else {f"{sc.vehicle.cars} cars": result}
-            plotting.histories(
-                runs_,
-                [col],
-                tmin=tmin,
-                tmax=tmax,
-                axes=[ax],
-                marks={"last axle leaves": plotting.crossing_time(sc)},
-                panel_letters=False,
-            )
-            ax.legend(fontsize=7, ncol=4, loc="best")
-        fig.suptitle(f"motor car + {sc.vehicle.cars - 1} wagons at {sc.speed:.4g} m/s", fontsize=10)
-        fig.tight_layout()
-        return fig
-
-    return plot
-
-
-def factor_transforms(names, case=CASE):
-    """Panel transforms for sliders that show a factor of the reference value."""
-    return {name: _Factor(name, reference_value(name, case)) for name in names}
-
-
-class _Factor:
-    """``factor -> {name: factor x reference}`` (a class, so the reference is bound)."""
-
-    def __init__(self, name, reference):
-        self.name, self.reference = name, reference
-
-    def __call__(self, factor):
-        return {self.name: float(factor) * self.reference}
-
-
-class StableDt:
-    """Panel transform: ``value -> {name: value, "dt": dt}`` with a ``dt`` stable for both models.
-
-    For sliders whose parameter moves the RK4 stability limit (the span): ``dt`` is
-    :func:`stable_dt` of the setting, the smaller of TBI's and TTBIS's.
-    """
-
-    def __init__(self, name, case=CASE, base=None):
-        self.name, self.case, self.base = name, case, dict(base or {})
-
-    def __call__(self, value):
-        ov = {**self.base, self.name: value}
-        dt = min(stable_dt(load_case(self.case, {**ov, "with_track": wt})) for wt in (False, True))
-        return {self.name: value, "dt": dt}
-
-
-def panel_dt(corners, case=CASE):
-    """One ``dt`` stable for every slider setting: the smallest over ``corners`` (overrides)."""
-    return min(stable_dt(load_case(case, ov)) for ov in corners)
-
-
-def snapshot(panel):
-    """The panel's figure at its current setting, without a kernel-side widget (for saving)."""
-    ov = panel.overrides()
-    return panel.plot(cached_simulate(load_case(panel.case, ov)), ov)
-
-
-def wagon_bars(table):
-    """Bridge midpoint peak during the run and residual amplitude against the wagon count."""
-    import matplotlib.pyplot as plt
-
-    fig, ax = plt.subplots(figsize=(7.5, 3.6))
-    w = table.index.to_numpy()
-    ax.bar(w - 0.2, table["peak"], 0.4, label="peak during the passage")
-    ax.bar(w + 0.2, table["residual"], 0.4, label="largest after the train has left")
-    ax.set_xlabel("wagons behind the motor car")
-    ax.set_ylabel("right bridge midpoint (m)")
-    ax.set_xticks(w)
-    ax.set_ylim(0.0, 1.25 * float(table[["peak", "residual"]].to_numpy().max()))
-    ax.legend(fontsize=8, ncol=2, loc="upper center")
-    fig.tight_layout()
-    return fig
+    return f"N_w = {cars - 1}"
 
 
 # --------------------------------------------------------------------------- paper vs ours
@@ -752,8 +1148,21 @@ WHY_PLATEAU = "ours: broad plateau 45-100 m/s, no single peak"
 WHY_SECOND = "Table 5 v_cr,2 is mode 2 (node at midspan); girder reconstructed"
 
 
-def speed_versus_paper(table, scenario=None):
-    """Paper vs ours for the speed sweep (Fig. 14-16)."""
+def speed_versus_paper(table: pd.DataFrame, scenario: Scenario | None = None) -> pd.DataFrame:
+    """Paper vs ours for the speed sweep (Fig. 14-16).
+
+    Parameters
+    ----------
+    table : pandas.DataFrame
+        From :func:`speed_sweep`.
+    scenario : Scenario, optional
+        The case whose critical speeds split the bands (default the paper's).
+
+    Returns
+    -------
+    pandas.DataFrame
+        :func:`ttbis_core.report.compare`'s table.
+    """
     edges = speed_bands(scenario, table["speed"].min(), table["speed"].max())
     acc = band_peaks(table, "speed", "car0.bounce.acc", edges)
     bridge = band_peaks(table, "speed", "bridge.right.mid", edges)
@@ -806,8 +1215,24 @@ def speed_versus_paper(table, scenario=None):
     return report.compare(rows)
 
 
-def span_versus_paper(histories, lengths=(20.0, 40.0, 60.0, 80.0)):
-    """Paper vs ours for the four spans of Fig. 17 (``histories`` from :func:`span_runs`)."""
+def span_versus_paper(
+    histories: Mapping[str, Mapping[str, Result]],
+    lengths: Sequence[float] = (20.0, 40.0, 60.0, 80.0),
+) -> pd.DataFrame:
+    """Paper vs ours for the four spans of Fig. 17.
+
+    Parameters
+    ----------
+    histories : dict
+        From :func:`span_runs`.
+    lengths : sequence of float
+        The spans (m), in the order of the paper's quoted values.
+
+    Returns
+    -------
+    pandas.DataFrame
+        :func:`ttbis_core.report.compare`'s table.
+    """
     why_value = "EI, mu kept fixed with L (not stated); static sag grows as L^3"
     why_late = "tiny sag: our max comes after the car has left (irregularity)"
     values, times = [], []
@@ -839,8 +1264,23 @@ def span_versus_paper(histories, lengths=(20.0, 40.0, 60.0, 80.0)):
     return report.compare(values + times)
 
 
-def stiffness_versus_paper(kp_runs, factors=FACTORS):
-    """Paper vs ours for the pad-stiffness study (Fig. 22)."""
+def stiffness_versus_paper(
+    kp_runs: Mapping[str, Result], factors: Iterable[float] = FACTORS
+) -> pd.DataFrame:
+    """Paper vs ours for the pad-stiffness study (Fig. 22).
+
+    Parameters
+    ----------
+    kp_runs : dict
+        From :func:`stiffness_runs` for ``track.kp``.
+    factors : iterable of float
+        The factors run.
+
+    Returns
+    -------
+    pandas.DataFrame
+        :func:`ttbis_core.report.compare`'s table.
+    """
     why_soft = "4 span modes: no local rail bending; a soft pad adds ~1 mm (see above)"
     why_other = "as the reference passage: car and bridge data partly reconstructed"
     rows = []
@@ -862,10 +1302,20 @@ def stiffness_versus_paper(kp_runs, factors=FACTORS):
     return report.compare(rows)
 
 
-def wagons_versus_paper(train, table):
+def wagons_versus_paper(train: Result, table: pd.DataFrame) -> pd.DataFrame:
     """Paper vs ours for the motor car and four wagons (Fig. 24) and the bridge (Fig. 26).
 
-    ``train`` is the five-car run; ``table`` from :func:`wagon_table`.
+    Parameters
+    ----------
+    train : Result
+        The five-car run.
+    table : pandas.DataFrame
+        From :func:`wagon_table`.
+
+    Returns
+    -------
+    pandas.DataFrame
+        :func:`ttbis_core.report.compare`'s table.
     """
     rows = []
     n = train.scenario.vehicle.cars
@@ -876,7 +1326,7 @@ def wagons_versus_paper(train, table):
                 "wagons.bounce",
                 train.peaks()[f"car{k}.bounce"],
                 why if k else "",
-                f"max car-body bounce, {car_label(k)}",
+                f"max car-body bounce, {plotting.car_label(k)}",
                 k,
             )
         )
@@ -886,7 +1336,7 @@ def wagons_versus_paper(train, table):
                 "wagons.bounce.at",
                 train.peak_times()[f"car{k}.bounce"],
                 "",
-                f"time of that max, {car_label(k)}",
+                f"time of that max, {plotting.car_label(k)}",
                 k,
             )
         )
