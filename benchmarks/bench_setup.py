@@ -37,7 +37,7 @@ STAGES = ("assembly", "statics", "packing", "stability", "first steps")
 
 def fresh():
     """Forget every cached system, stability limit and irregularity grid."""
-    model.assemble.cache_clear()
+    model.SYSTEMS.clear()
     model._STABILITY.clear()
     irregularity._GRIDS.clear()
 

@@ -258,12 +258,29 @@ def test_clear_caches_empties_every_cache(paper_run):
     cache.get("run", lambda: paper_run)
     studies.cached_simulate(paper_run.scenario)
     assert tt.assemble(paper_run.scenario).rk4_limit > 0
-    assert model.assemble.cache_info().currsize > 0 and model._STABILITY
+    assert len(model.SYSTEMS) > 0 and len(model._STABILITY) > 0
     tt.clear_caches()
     assert len(cache) == 0 and len(studies.RUNS) == 0
-    assert model.assemble.cache_info().currsize == 0
-    assert not model._STABILITY
+    assert len(model.SYSTEMS) == 0
+    assert len(model._STABILITY) == 0
     from ttbis_core import irregularity, limits
 
-    assert not irregularity._GRIDS
+    assert len(irregularity._GRIDS) == 0
     assert limits._unit.cache_info().currsize == 0
+
+
+def test_the_package_caches_are_bounded_in_bytes():
+    """Systems, stability limits and irregularity grids are held in byte-bounded caches."""
+    from ttbis_core import irregularity
+    from ttbis_core.cache import ResultCache
+
+    for cache in (model.SYSTEMS, model._STABILITY, irregularity._GRIDS):
+        assert isinstance(cache, ResultCache) and 0 < cache.max_bytes < 2**31
+    sc = tt.load_case("paper", {"duration": 0.05})
+    system = tt.assemble(sc)
+    assert tt.assemble(sc) is system  # cached
+    assert system.nbytes > 10_000  # its sparse matrices and kernel arrays
+    assert model.SYSTEMS.nbytes >= system.nbytes
+    small = ResultCache(system.nbytes // 2)
+    small.put("too big", system)
+    assert len(small) == 0  # a value larger than the bound is not kept

@@ -24,6 +24,8 @@ from typing import TYPE_CHECKING
 import numpy as np
 from numba import njit
 
+from .cache import ResultCache
+
 if TYPE_CHECKING:
     from numpy.typing import ArrayLike
 
@@ -259,12 +261,13 @@ def uniform_profile(
     return r, dr
 
 
-_GRIDS = {}
+#: sampled profiles by (irregularity, start), bounded in bytes
+_GRIDS = ResultCache(256 * 2**20, name="irregularity grids")
 
 
 def _grid_plan(irr, start, blocks):
     """``(blocks, dx, samples)`` of the grid :func:`_grid` would compute, or None if cached."""
-    cached = _GRIDS.get((irr, start))
+    cached = _GRIDS[(irr, start)] if (irr, start) in _GRIDS else None
     if cached is not None and cached[0] >= blocks:
         return None
     blocks = max(blocks, 2 * cached[0] if cached else blocks)
@@ -276,13 +279,13 @@ def _grid(irr, start, blocks):
     """The sampled profiles from ``start`` over at least ``blocks`` blocks (grown as needed)."""
     plan = _grid_plan(irr, start, blocks)
     if plan is not None:
-        if len(_GRIDS) > 16:
-            _GRIDS.clear()
         blocks, dx, n = plan
         r, dr = uniform_profile(irr, start, dx, n)
         r.setflags(write=False)
         dr.setflags(write=False)
-        _GRIDS[(irr, start)] = (blocks, dx, r, dr)
+        entry = (blocks, dx, r, dr)
+        _GRIDS[(irr, start)] = entry  # not kept if it alone exceeds the cache's bound
+        return entry[1:]
     return _GRIDS[(irr, start)][1:]
 
 

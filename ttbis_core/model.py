@@ -30,6 +30,7 @@ from threadpoolctl import ThreadpoolController
 from . import irregularity as irr_mod
 from . import kernel
 from .assembly import ROTATIONS, Assembler, outer_entries, point_force_entries, summed
+from .cache import ResultCache, nbytes
 from .structure import add_structure
 from .vehicles import SIDES, add_vehicle, train_length
 
@@ -302,6 +303,11 @@ class System:
         self.setup_times[stage] = time.perf_counter() - start
 
     # ------------------------------------------------------------------ set-up
+    @property
+    def nbytes(self) -> int:
+        """Estimated memory (bytes) of the system's arrays and matrices (dense ones once built)."""
+        return sum(nbytes(value) for value in vars(self).values())
+
     @property
     def n(self) -> int:
         """Number of second-order DOFs."""
@@ -678,15 +684,15 @@ class System:
 
     def _stability(self):
         key = self._stability_key()
-        if key not in _STABILITY:
-            if len(_STABILITY) > 256:
-                _STABILITY.clear()
-            damped_contacts = any(c.c for c in self.contacts)
-            if 2 * self.n <= EXACT_STATES or damped_contacts:
-                _STABILITY[key] = self._exact_limit()
-            else:
-                _STABILITY[key] = self._disk_limit()
-        return _STABILITY[key]
+        if key in _STABILITY:
+            return _STABILITY[key]
+        damped_contacts = any(c.c for c in self.contacts)
+        if 2 * self.n <= EXACT_STATES or damped_contacts:
+            limits = self._exact_limit()
+        else:
+            limits = self._disk_limit()
+        _STABILITY[key] = limits
+        return limits
 
     def _exact_limit(self):
         """From all eigenvalues of ``A(t)`` (dense; cheap for a few hundred states)."""
@@ -742,7 +748,8 @@ class System:
         return None if lam is None else accuracy_step(lam, self.scenario.duration)
 
 
-_STABILITY = {}
+#: stability limits and eigenvalues per configuration, bounded in bytes
+_STABILITY = ResultCache(64 * 2**20, name="stability limits")
 #: systems up to this many states get the exact eigenvalue check
 EXACT_STATES = 300
 #: systems up to this many DOFs (18 cars) get dense statics (LAPACK, as the results published
@@ -963,18 +970,21 @@ def rk4_step_limit(lam: np.ndarray) -> float:
     return lo
 
 
-@lru_cache(maxsize=32)
+#: assembled systems by scenario, bounded in bytes (each estimated when it is stored)
+SYSTEMS = ResultCache(256 * 2**20, name="assembled systems")
+
+
 def assemble(scenario: Scenario) -> System:
     """Assemble a scenario into a :class:`System` (cached per scenario).
 
     Parameters
     ----------
     scenario : Scenario
-        The scenario (hashable: the last 32 are cached).
+        The scenario (hashable; systems are kept in :data:`SYSTEMS`, at most 256 MiB).
 
     Returns
     -------
     System
         The same object for an equal scenario while it is cached.
     """
-    return System(scenario)
+    return SYSTEMS.get(scenario, lambda: System(scenario))

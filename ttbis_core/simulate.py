@@ -12,9 +12,7 @@ import functools
 import sys
 import time
 import warnings
-import weakref
-from collections import OrderedDict
-from collections.abc import Callable, Hashable, Iterable, Mapping
+from collections.abc import Iterable, Mapping
 from dataclasses import dataclass, field
 from types import MappingProxyType
 from typing import TYPE_CHECKING
@@ -23,6 +21,7 @@ import numpy as np
 import pandas as pd
 
 from . import kernel, limits
+from .cache import _CACHES, ResultCache, cache_sizes, nbytes  # noqa: F401 (public here too)
 from .errors import AccuracyWarning, ContactLossWarning, DivergenceError, UnstableTimeStepError
 from .model import Channel, assemble
 
@@ -224,175 +223,6 @@ class Result:
         raise KeyError(f"no output channel {name!r} in this result")
 
 
-# --------------------------------------------------------------------------- caches
-def nbytes(data: object) -> int:
-    """Estimated memory (bytes) of computed data: Results, DataFrames, Series, and containers.
-
-    Parameters
-    ----------
-    data : object
-        A :class:`Result` (:attr:`Result.nbytes`), a DataFrame or Series
-        (``memory_usage``), a NumPy array, or a dict, list or tuple of these; anything
-        else counts as nothing.
-
-    Returns
-    -------
-    int
-        The sum over what ``data`` holds (an object held twice counts twice).
-    """
-    if isinstance(data, Result):
-        return data.nbytes
-    if isinstance(data, pd.DataFrame):
-        return int(data.memory_usage(index=True, deep=False).sum())
-    if isinstance(data, pd.Series):
-        return int(data.memory_usage(index=True, deep=False))
-    if isinstance(data, np.ndarray):
-        return int(data.nbytes)
-    if isinstance(data, Mapping):
-        return sum(nbytes(v) for v in data.values())
-    if isinstance(data, (list, tuple)):
-        return sum(nbytes(v) for v in data)
-    return 0
-
-
-_CACHES = weakref.WeakSet()
-
-
-class ResultCache:
-    """Computed data by key, least recently used first out, bounded in bytes.
-
-    Each value's size is estimated by :func:`nbytes` (a Result's frame's
-    ``memory_usage``); when the total exceeds ``max_bytes`` the least recently used
-    values are dropped. A value larger than the whole bound is returned but not kept.
-    Every cache is known to :func:`clear_caches`.
-
-    Parameters
-    ----------
-    max_bytes : int
-        The bound on the estimated bytes held.
-    name : str
-        What the cache is for, shown by :func:`cache_sizes`.
-
-    Attributes
-    ----------
-    max_bytes : int
-        The bound on the estimated bytes held.
-    name : str
-        What the cache is for.
-    hits, misses : int
-        Look-ups answered from the cache, and computed.
-    """
-
-    def __init__(self, max_bytes: int, name: str = "results") -> None:
-        self.max_bytes = int(max_bytes)
-        self.name = name
-        self.hits = 0
-        self.misses = 0
-        self._items = OrderedDict()
-        self._bytes = 0
-        _CACHES.add(self)
-
-    def __len__(self) -> int:
-        """The number of values held."""
-        return len(self._items)
-
-    def __contains__(self, key: Hashable) -> bool:
-        """Whether a value for ``key`` is held (does not count as a look-up)."""
-        return key in self._items
-
-    @property
-    def nbytes(self) -> int:
-        """The estimated bytes held."""
-        return self._bytes
-
-    def get(self, key: Hashable, compute: Callable[[], object]) -> object:
-        """The value for ``key``: from the cache, else ``compute()``, kept for next time.
-
-        Parameters
-        ----------
-        key : hashable
-            What the value depends on (a scenario: scenarios hash).
-        compute : callable
-            ``compute() -> value``, called on a miss; an exception passes through and
-            nothing is kept.
-
-        Returns
-        -------
-        object
-            The value.
-        """
-        if key in self._items:
-            self.hits += 1
-            self._items.move_to_end(key)
-            return self._items[key][0]
-        self.misses += 1
-        value = compute()
-        self.put(key, value)
-        return value
-
-    def put(self, key: Hashable, value: object) -> None:
-        """Keep ``value`` for ``key``, dropping the least recently used values over the bound.
-
-        Parameters
-        ----------
-        key : hashable
-            What the value depends on.
-        value : object
-            The value; not kept when it alone exceeds the bound.
-        """
-        self.discard(key)
-        size = nbytes(value)
-        if size > self.max_bytes:
-            return
-        self._items[key] = (value, size)
-        self._bytes += size
-        while self._bytes > self.max_bytes:
-            _, (_, dropped) = self._items.popitem(last=False)
-            self._bytes -= dropped
-
-    def discard(self, key: Hashable) -> None:
-        """Drop the value for ``key``, if held.
-
-        Parameters
-        ----------
-        key : hashable
-            Its key.
-        """
-        item = self._items.pop(key, None)
-        if item is not None:
-            self._bytes -= item[1]
-
-    def clear(self) -> None:
-        """Drop every value and reset the counters."""
-        self._items.clear()
-        self._bytes = 0
-        self.hits = self.misses = 0
-
-
-def cache_sizes() -> pd.DataFrame:
-    """Every live :class:`ResultCache`: its values, estimated bytes and bound.
-
-    Returns
-    -------
-    pandas.DataFrame
-        One row per cache: ``name``, ``values``, ``bytes``, ``max_bytes``, ``hits``,
-        ``misses``.
-    """
-    rows = [
-        {
-            "name": c.name,
-            "values": len(c),
-            "bytes": c.nbytes,
-            "max_bytes": c.max_bytes,
-            "hits": c.hits,
-            "misses": c.misses,
-        }
-        for c in list(_CACHES)
-    ]
-    columns = ["name", "values", "bytes", "max_bytes", "hits", "misses"]
-    return pd.DataFrame(rows, columns=columns)
-
-
 def _package_lru_caches():
     """Every ``functools.lru_cache`` defined at module level in a loaded module of the package."""
     package = __name__.rsplit(".", 1)[0]
@@ -415,11 +245,13 @@ def clear_caches() -> None:
     * every :class:`ResultCache`: each interactive panel's
       (:class:`ttbis_core.widgets.Panel`) and the studies' passages
       (:data:`ttbis_core.studies.RUNS`);
-    * :func:`ttbis_core.model.assemble`'s ``lru_cache`` of assembled systems;
-    * ``ttbis_core.model._STABILITY``, the stability and accuracy limits per configuration;
+    * :data:`ttbis_core.model.SYSTEMS`, the assembled systems (a :class:`ResultCache`);
+    * ``ttbis_core.model._STABILITY``, the stability and accuracy limits per configuration
+      (a :class:`ResultCache`);
     * ``ttbis_core.model._blas_pools``'s ``lru_cache`` of the BLAS thread pools;
     * ``ttbis_core.limits._unit``'s ``lru_cache`` of the sizes of one vehicle unit;
-    * ``ttbis_core.irregularity._GRIDS``, the sampled irregularity profiles;
+    * ``ttbis_core.irregularity._GRIDS``, the sampled irregularity profiles (a
+      :class:`ResultCache`);
     * any other module-level ``functools.lru_cache`` of a loaded module of the package.
 
     Numba's compiled kernels (on disk, in ``__pycache__``) are not caches of results and
@@ -429,7 +261,7 @@ def clear_caches() -> None:
 
     for cache in list(_CACHES):
         cache.clear()
-    for lru in [model.assemble, model._blas_pools, limits._unit, *_package_lru_caches()]:
+    for lru in [model._blas_pools, limits._unit, *_package_lru_caches()]:
         clear = getattr(lru, "cache_clear", None)
         if clear is not None:
             clear()
