@@ -18,7 +18,7 @@ import warnings
 import pandas as pd
 
 import ttbis_core as tt
-from ttbis_core import figures, modes, notebook, paper, plotting, report, studies, widgets
+from ttbis_core import figures, modes, notebook, plotting, studies, widgets
 
 session = notebook.setup()
 
@@ -187,77 +187,7 @@ table5.set_index(["beam", "mode"])
 # differences are discussed below the table.
 
 # %%
-tbi, ttbis = peaks.loc[plotting.TBI], peaks.loc[plotting.TTBIS]
-q = paper.quoted
-rows = [
-    (
-        "TBI: car-body bounce",
-        q("ref.tbi.car0.bounce"),
-        tbi["car0.bounce"],
-        "m",
-        "reconstructed bridge mass and car",
-    ),
-    (
-        "TTBIS: car-body bounce",
-        q("ref.ttbis.car0.bounce"),
-        ttbis["car0.bounce"],
-        "m",
-        "reconstructed bridge mass and car",
-    ),
-    (
-        "TBI: car-body bounce acc.",
-        q("ref.tbi.car0.bounce.acc"),
-        tbi["car0.bounce.acc"],
-        "m/s^2",
-        "seeded irregularity, suspension damping",
-    ),
-    (
-        "TTBIS: car-body bounce acc.",
-        q("ref.ttbis.car0.bounce.acc"),
-        ttbis["car0.bounce.acc"],
-        "m/s^2",
-        "seeded irregularity, suspension damping",
-    ),
-    (
-        "TBI: car-body sway",
-        q("ref.tbi.car0.sway"),
-        tbi["car0.sway"],
-        "m",
-        "ours couples roll and sway at CG height",
-    ),
-    (
-        "TTBIS: car-body sway",
-        q("ref.ttbis.car0.sway"),
-        ttbis["car0.sway"],
-        "m",
-        "ours couples roll and sway at CG height",
-    ),
-    (
-        "sway TTBIS / TBI",
-        q("ref.ttbis.car0.sway") / q("ref.tbi.car0.sway"),
-        ttbis["car0.sway"] / tbi["car0.sway"],
-        "-",
-        "roll-driven sway barely feels the track",
-    ),
-    ("crossing time (L + d) / v", 0.84, crossing, "s", ""),
-]
-for side in ("right", "left"):
-    beam = table5[table5["beam"] == side]
-    rows += [
-        (f"Table 5 {side}: f{j}", f, ours, "Hz", "EI reconstructed from Table 5")
-        for j, f, ours in zip(
-            beam["mode"], q(f"table5.{side}.f"), beam["frequency_hz"], strict=True
-        )
-    ]
-    rows += [
-        (f"Table 5 {side}: v_cr{j}", v, ours, "m/s", "v = 20 m * f")
-        for j, v, ours in zip(
-            beam["mode"], q(f"table5.{side}.v"), beam["critical_speed_m_s"], strict=True
-        )
-    ]
-table = report.compare(rows)
-table["difference_%"] = table["difference_%"].round(6) + 0.0  # no rounding noise in the table
-notebook.table(table)
+notebook.table(studies.track_versus_paper(runs, sc))
 
 # %% [markdown]
 # ### Where our sway comes from

@@ -62,7 +62,7 @@ import pandas as pd
 import pytest
 
 import ttbis_core as tt
-from ttbis_core import modes, paper, plotting, report, studies
+from ttbis_core import studies
 
 STORE = Path(__file__).resolve().parent / "regression"
 COLUMNS = [
@@ -96,74 +96,7 @@ def table_03():
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", tt.ContactLossWarning)
         runs = studies.track_pair(sc)
-    crossing = plotting.crossing_time(sc)
-    columns = [
-        "car0.bounce",
-        "car0.bounce.acc",
-        "car0.sway",
-        "car0.sway.acc",
-        "car0.pitch",
-        "car0.roll",
-        "bridge.right.mid",
-        "bridge.left.mid",
-    ]
-    peaks = plotting.peak_table(runs, columns)
-    table5 = modes.bridge_modes(sc)
-    tbi, ttbis = peaks.loc[plotting.TBI], peaks.loc[plotting.TTBIS]
-    q = paper.quoted
-    why_bounce = "reconstructed bridge mass and car"
-    why_acc = "seeded irregularity, suspension damping"
-    why_sway = "ours couples roll and sway at CG height"
-    rows = [
-        ("TBI: car-body bounce", q("ref.tbi.car0.bounce"), tbi["car0.bounce"], "m", why_bounce),
-        (
-            "TTBIS: car-body bounce",
-            q("ref.ttbis.car0.bounce"),
-            ttbis["car0.bounce"],
-            "m",
-            why_bounce,
-        ),
-        (
-            "TBI: car-body bounce acc.",
-            q("ref.tbi.car0.bounce.acc"),
-            tbi["car0.bounce.acc"],
-            "m/s^2",
-            why_acc,
-        ),
-        (
-            "TTBIS: car-body bounce acc.",
-            q("ref.ttbis.car0.bounce.acc"),
-            ttbis["car0.bounce.acc"],
-            "m/s^2",
-            why_acc,
-        ),
-        ("TBI: car-body sway", q("ref.tbi.car0.sway"), tbi["car0.sway"], "m", why_sway),
-        ("TTBIS: car-body sway", q("ref.ttbis.car0.sway"), ttbis["car0.sway"], "m", why_sway),
-        (
-            "sway TTBIS / TBI",
-            q("ref.ttbis.car0.sway") / q("ref.tbi.car0.sway"),
-            ttbis["car0.sway"] / tbi["car0.sway"],
-            "-",
-            "roll-driven sway barely feels the track",
-        ),
-        ("crossing time (L + d) / v", 0.84, crossing, "s", ""),
-    ]
-    for side in ("right", "left"):
-        beam = table5[table5["beam"] == side]
-        why = "EI reconstructed from Table 5"
-        rows += [
-            (f"Table 5 {side}: f{j}", f, ours, "Hz", why)
-            for j, f, ours in zip(
-                beam["mode"], q(f"table5.{side}.f"), beam["frequency_hz"], strict=True
-            )
-        ]
-        rows += [
-            (f"Table 5 {side}: v_cr{j}", v, ours, "m/s", "v = 20 m * f")
-            for j, v, ours in zip(
-                beam["mode"], q(f"table5.{side}.v"), beam["critical_speed_m_s"], strict=True
-            )
-        ]
-    return report.compare(rows)
+    return studies.track_versus_paper(runs, sc)
 
 
 def table_04():

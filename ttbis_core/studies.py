@@ -1148,6 +1148,62 @@ WHY_PLATEAU = "ours: broad plateau 45-100 m/s, no single peak"
 WHY_SECOND = "Table 5 v_cr,2 is mode 2 (node at midspan); girder reconstructed"
 
 
+def track_versus_paper(runs: dict, scenario: Scenario | None = None) -> pd.DataFrame:
+    """Notebook 03's paper-vs-ours table: the reference passage with and without track.
+
+    Parameters
+    ----------
+    runs : dict
+        ``{plotting.TBI: Result, plotting.TTBIS: Result}`` of the reference passage
+        (:func:`track_pair`).
+    scenario : Scenario, optional
+        The reference case (default: the ``paper`` case): its crossing time and Table 5.
+
+    Returns
+    -------
+    pandas.DataFrame
+        One row per quantity the paper quotes (:func:`ttbis_core.report.compare`): car-body
+        bounce, acceleration and sway of both models, the sway ratio, the crossing time,
+        and Table 5's frequencies and critical speeds of both beams.
+    """
+    sc = scenario or load_case(CASE)
+    columns = ["car0.bounce", "car0.bounce.acc", "car0.sway"]
+    tbi = runs[plotting.TBI].peaks()[columns]
+    ttbis = runs[plotting.TTBIS].peaks()[columns]
+    q = paper.quoted
+    why = {
+        "car0.bounce": "reconstructed bridge mass and car",
+        "car0.bounce.acc": "seeded irregularity, suspension damping",
+        "car0.sway": "ours couples roll and sway at CG height",
+    }
+    units = {"car0.bounce": "m", "car0.bounce.acc": "m/s^2", "car0.sway": "m"}
+    names = {"car0.bounce": "bounce", "car0.bounce.acc": "bounce acc.", "car0.sway": "sway"}
+    rows = [
+        (f"{model}: car-body {names[c]}", q(f"ref.{key}.{c}"), peaks[c], units[c], why[c])
+        for c in columns
+        for model, key, peaks in (("TBI", "tbi", tbi), ("TTBIS", "ttbis", ttbis))
+    ]
+    ratio = q("ref.ttbis.car0.sway") / q("ref.tbi.car0.sway")
+    sway = ("sway TTBIS / TBI", ratio, ttbis["car0.sway"] / tbi["car0.sway"], "-")
+    rows.append(sway + ("roll-driven sway barely feels the track",))
+    rows.append(("crossing time (L + d) / v", 0.84, plotting.crossing_time(sc), "s", ""))
+    table5 = bridge_modes(sc)
+    for side in ("right", "left"):
+        beam = table5[table5["beam"] == side]
+        pairs = zip(beam["mode"], q(f"table5.{side}.f"), beam["frequency_hz"], strict=True)
+        rows += [
+            (f"Table 5 {side}: f{j}", f, ours, "Hz", "EI reconstructed from Table 5")
+            for j, f, ours in pairs
+        ]
+        pairs = zip(beam["mode"], q(f"table5.{side}.v"), beam["critical_speed_m_s"], strict=True)
+        rows += [
+            (f"Table 5 {side}: v_cr{j}", v, ours, "m/s", "v = 20 m * f") for j, v, ours in pairs
+        ]
+    table = report.compare(rows)
+    table["difference_%"] = table["difference_%"].round(6) + 0.0  # no rounding noise
+    return table
+
+
 def speed_versus_paper(table: pd.DataFrame, scenario: Scenario | None = None) -> pd.DataFrame:
     """Paper vs ours for the speed sweep (Fig. 14-16).
 
