@@ -245,7 +245,7 @@ def bench_solve_ivp(sc, repeats):
 # --------------------------------------------------------------------------- parts of a step
 @njit
 def _loop_residual(calls, acc, sysarr, X):
-    minv, f0, data, ind, ptr, speed = sysarr
+    f0, data, ind, ptr = sysarr.f0, sysarr.kc_data, sysarr.kc_indices, sysarr.kc_indptr
     for _ in range(calls):
         kernel._residual(acc, f0, data, ind, ptr, X)
         X[0] += 1e-30 * acc[0]  # a dependence between calls, as in the integrator
@@ -263,7 +263,7 @@ def _loop_geometry(calls, dt, speed, contacts, prof, geo):
     s = 0.0
     for k in range(calls):
         kernel.geometry(k * dt, speed, contacts, prof, geo)
-        s += geo[3][0, 0]
+        s += geo.rough[0, 0]
     return s
 
 
@@ -290,7 +290,8 @@ def step_parts(sc, repeats):
     X = system.x0 + 1e-6
     out = np.empty_like(X)
     nc = len(system.contacts)
-    sysarr, contacts, prof, probes = system._sys, system._contacts, system._prof, system._probes
+    inputs = system.kernel_inputs()
+    sysarr, contacts, prof, probes = inputs.system, inputs.contacts, inputs.profile, inputs.probes
     nchan = len(system.channels)
     geo = kernel.geometry_buffers(contacts)
     speed = float(sc.speed)

@@ -164,16 +164,17 @@ def test_wheelset_twins_share_mode_shapes_exactly(paper_system):
     """The left wheel of each wheelset reuses the right wheel's mode shapes: same values
     bit for bit as evaluating them itself, on and off the span."""
     system = paper_system
-    contacts = system._contacts
-    twins = contacts[8]
+    inputs = system.kernel_inputs()
+    contacts = inputs.contacts
+    twins = contacts.twin
     assert np.count_nonzero(twins >= 0) == 4
-    alone = contacts[:8] + (np.full_like(twins, -1),) + contacts[9:]
+    alone = contacts._replace(twin=np.full_like(twins, -1))
     speed = system.scenario.speed
     for t in np.linspace(0.0, system.t_end, 13):
         shared = kernel.geometry_buffers(contacts)
         separate = kernel.geometry_buffers(contacts)
-        kernel.geometry(t, speed, contacts, system._prof, shared)
-        kernel.geometry(t, speed, alone, system._prof, separate)
+        kernel.geometry(t, speed, contacts, inputs.profile, shared)
+        kernel.geometry(t, speed, alone, inputs.profile, separate)
         for a, b in zip(shared, separate, strict=True):
             np.testing.assert_array_equal(a, b)
 

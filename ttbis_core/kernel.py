@@ -4,36 +4,37 @@ The equations are ``M q'' + C q' + K q = f0 - sum_c F_c a_c``, with constant
 ``M`` (diagonal), ``K``, ``C`` and ``f0`` and one moving contact force
 
     F_c = P0_c + k_c delta_c + c_c d(delta_c)/dt,
-    delta_c = e_c . q - sum_i sin(i pi x_c / L) q_i - r(x_c),   x_c = x0_c + v t,
+    delta_c = e_c . q - sum_i sin(i pi (x_c - x_s) / L) q_i - r(x_c),   x_c = x0_c + v t,
 
 per wheel. Here ``a_c`` is ``e_c`` on the vehicle DOFs and minus the mode
-shapes on the beam under the wheel, so a compressive ``F_c`` pushes the wheel
-up and the beam down. Everything that does not move is precomputed; per call
-the work is one sparse product and a few operations per contact and mode. Where
+shapes of the beam of the segment ``[x_s, x_s + L]`` under the wheel, so a
+compressive ``F_c`` pushes the wheel up and the beam down. Everything that does
+not move is precomputed; per call the work is one sparse product and a few
+operations per contact and mode. Where
 the contacts are (mode shapes, irregularity) depends on time only, so it is
 evaluated separately (:func:`geometry`) and shared by the RK4 stages at the same
 time.
 
-The kernels take the system packed in tuples of arrays (built by
-:class:`ttbis_core.model.System`), ``n`` DOFs and ``N = 2 n`` states ``X = [q, q']``:
+The kernels take the named layouts of :mod:`ttbis_core.layouts` (built by
+:class:`ttbis_core.model.System`, handed out by its ``kernel_inputs()``) and read
+their fields by name; ``n`` DOFs and ``N = 2 n`` states ``X = [q, q']``:
 
-``sysarr = (minv, f0, data, indices, indptr, speed)``
-    Inverse masses (``n``), constant load ``f0`` (``n``), ``[K C]`` as CSR (``n`` rows,
-    ``2 n`` columns: it multiplies ``X``) and the speed (m/s).
-``sysarr_dense = (K0, C0, f0, speed)``
-    Dense constant stiffness and damping (``n x n``), load and speed.
-``contacts = (x0, k, c, p0, beam, modes, length, side, twin, e_ptr, e_dof, e_coef)``
-    Per contact: position at ``t = 0`` (m), stiffness, damping, preload ``P0``, index of
-    the first modal DOF of its beam, the beam's modes and length, its rail (0 right, 1
-    left; -1: no irregularity), the earlier contact whose mode shapes it copies (-1:
-    none), and its vector ``e`` in compressed rows (``e_ptr`` of length contacts + 1
-    into ``e_dof`` and ``e_coef``).
-``prof = (on, x0, dx, r, dr)``
-    Whether the rails have an irregularity, and its profiles ``r`` and slopes ``dr`` of
-    shape (2, samples) on the grid ``x0 + dx * j``.
-``geo = (on, phi, dphi, rough)``
+``sysarr`` (:class:`~ttbis_core.layouts.SystemArrays`)
+    Inverse masses, constant load, ``[K C]`` as CSR (it multiplies ``X``) and the speed.
+``sysarr_dense`` (:class:`~ttbis_core.layouts.DenseSystem`)
+    Dense constant stiffness and damping, load and speed.
+``contacts`` (:class:`~ttbis_core.layouts.Contacts`)
+    Per contact its position at ``t = 0``, stiffness, damping, preload, rail, twin,
+    vector ``e`` in compressed rows, and its segments along the line
+    (:class:`~ttbis_core.layouts.Segments`, compressed rows too): in a segment the
+    contact loads that segment's beam, in its modes of ``x - x_start``; outside every
+    segment the rail is rigid.
+``prof`` (:class:`~ttbis_core.layouts.Profile`)
+    The rail irregularity profiles ``r`` and slopes ``dr``, shape (2, samples), on the
+    grid ``x0 + dx * j``.
+``geo`` (:class:`~ttbis_core.layouts.Geometry`)
     Where the contacts are at one time (see :func:`geometry`, :func:`geometry_buffers`).
-``probes = (ptr, idx, coef)``
+``probes`` (:class:`~ttbis_core.layouts.Probes`)
     The output channels other than the contact forces, as compressed sparse rows over
     ``[X, dX/dt]`` (an index ``k >= N`` reads ``dX/dt[k - N]``).
 """
@@ -44,6 +45,8 @@ import math
 
 import numpy as np
 from numba import njit
+
+from .layouts import Geometry
 
 STATUS_OK = 0
 STATUS_NONFINITE = 1
@@ -98,16 +101,32 @@ def _profile(p_x0, p_dx, p_r, p_dr, side, x):
 
 
 @njit(cache=True)
+def _find_segment(x, lo, hi, start, x_start, x_end):
+    """The segment of rows ``lo:hi`` a scan from ``start`` stops at for position ``x``.
+
+    Steps forward while ``x`` is at or past a segment's end, backward while it is at or
+    before its start: a short scan when the contact has moved little since ``start``.
+    """
+    s = start if lo <= start < hi else lo
+    while s + 1 < hi and x >= x_end[s]:
+        s += 1
+    while s > lo and x <= x_start[s]:
+        s -= 1
+    return s
+
+
+@njit(cache=True)
 def geometry(t, speed, contacts, prof, geo):
     """Where every contact is at time ``t``: on a beam or not, mode shapes, irregularity.
 
-    ``geo = (on, phi, dphi, rough)``: ``on[c]`` is true while contact ``c`` is on
-    its beam, ``phi[c, i]`` and ``dphi[c, i]`` are ``sin(i pi x / L)`` and its
-    x-derivative there, ``rough[c] = (r, v dr/dx)`` the irregularity under it and
-    its rate. None of it depends on the state, so RK4 evaluates it twice per
-    step (at ``t + dt / 2`` and ``t + dt``) instead of once per stage. A contact
-    with a twin (the other wheel of its wheelset: same ``x``, identical beam)
-    copies the twin's mode shapes.
+    ``geo.on[c]`` is true while contact ``c`` is inside one of its segments,
+    ``geo.segment[c]`` is that segment (found by a short scan from the one of the last
+    call), ``geo.phi[c, i]`` and ``geo.dphi[c, i]`` are ``sin(i pi (x - x_start) / L)``
+    of its beam and the x-derivative there, ``geo.rough[c] = (r, v dr/dx)`` the
+    irregularity under it and its rate. None of it depends on the state, so RK4
+    evaluates it twice per step (at ``t + dt / 2`` and ``t + dt``) instead of once per
+    stage. A contact with a twin (the other wheel of its wheelset: same ``x``, an
+    identical segment table) copies the twin's mode shapes.
 
     Parameters
     ----------
@@ -115,51 +134,66 @@ def geometry(t, speed, contacts, prof, geo):
         Time (s).
     speed : float
         Train speed (m/s): contact ``c`` is at ``x0[c] + speed * t``.
-    contacts : tuple of numpy.ndarray
-        The packed contacts (see the module's description).
-    prof : tuple
+    contacts : Contacts
+        The packed contacts and their segments.
+    prof : Profile
         The packed irregularity profiles.
-    geo : tuple of numpy.ndarray
-        ``(on, phi, dphi, rough)``, overwritten (from :func:`geometry_buffers`).
+    geo : Geometry
+        Overwritten (from :func:`geometry_buffers`).
     """
-    c_x0, c_k, c_c, c_p0, c_beam, c_nm, c_len, c_side, c_twin, e_ptr, e_dof, e_coef = contacts
-    p_on, p_x0, p_dx, p_r, p_dr = prof
-    on, phi, dphi, rough = geo
-    for c in range(c_x0.size):
-        x = c_x0[c] + speed * t
-        on[c] = c_beam[c] >= 0 and x > 0.0 and x < c_len[c]
-        twin = c_twin[c]
-        if on[c] and twin >= 0:
-            for i in range(c_nm[c]):
+    seg = contacts.segments
+    on, phi, dphi, rough = geo.on, geo.phi, geo.dphi, geo.rough
+    for c in range(contacts.x0.size):
+        x = contacts.x0[c] + speed * t
+        lo, hi = contacts.seg_ptr[c], contacts.seg_ptr[c + 1]
+        inside = False
+        if hi > lo:
+            s = _find_segment(x, lo, hi, geo.segment[c], seg.x_start, seg.x_end)
+            geo.segment[c] = s
+            inside = x > seg.x_start[s] and x < seg.x_end[s]
+        on[c] = inside
+        twin = contacts.twin[c]
+        if inside and twin >= 0:
+            for i in range(seg.modes[geo.segment[c]]):
                 phi[c, i] = phi[twin, i]
                 dphi[c, i] = dphi[twin, i]
-        elif on[c]:
-            _modes(x, c_len[c], c_nm[c], phi[c], dphi[c])
+        elif inside:
+            s = geo.segment[c]
+            _modes(x - seg.x_start[s], seg.length[s], seg.modes[s], phi[c], dphi[c])
         r, dr = 0.0, 0.0
-        if p_on and c_side[c] >= 0:
-            r, dr = _profile(p_x0, p_dx, p_r, p_dr, c_side[c], x)
+        side = contacts.side[c]
+        if prof.on and side >= 0:
+            r, dr = _profile(prof.x0, prof.dx, prof.r, prof.dr, side, x)
         rough[c, 0] = r
         rough[c, 1] = speed * dr
 
 
 @njit(cache=True)
 def geometry_buffers(contacts):
-    """Arrays for :func:`geometry`: ``(on, phi, dphi, rough)``.
+    """Arrays for :func:`geometry`, zero-filled, each contact's scan at its first segment.
 
     Parameters
     ----------
-    contacts : tuple of numpy.ndarray
-        The packed contacts (see the module's description).
+    contacts : Contacts
+        The packed contacts.
 
     Returns
     -------
-    tuple of numpy.ndarray
-        ``on`` (bool, one per contact), ``phi`` and ``dphi`` (contacts x most modes of a
-        beam under a contact, at least 1) and ``rough`` (contacts x 2), zero-filled.
+    Geometry
+        ``on`` (bool, one per contact), ``segment`` (int64, one per contact), ``phi`` and
+        ``dphi`` (contacts x most modes of a segment's beam, at least 1) and ``rough``
+        (contacts x 2).
     """
-    nc = contacts[0].size
-    nm = max(1, contacts[5].max()) if nc > 0 else 1
-    return (np.zeros(nc, np.bool_), np.zeros((nc, nm)), np.zeros((nc, nm)), np.zeros((nc, 2)))
+    nc = contacts.x0.size
+    modes = contacts.segments.modes
+    nm = max(1, modes.max()) if modes.size > 0 else 1
+    return Geometry(
+        np.zeros(nc, np.bool_),
+        contacts.seg_ptr[:nc].copy(),
+        np.zeros((nc, nm)),
+        np.zeros((nc, nm)),
+        np.zeros((nc, 2)),
+    )
 
 
 @njit(cache=True)
@@ -174,39 +208,41 @@ def forces(X, out, force, sysarr, contacts, geo):
         Receives ``dX/dt = [q', q'']`` (``N``).
     force : numpy.ndarray
         Receives the contact forces ``F_c`` (N, compression positive), one per contact.
-    sysarr : tuple
+    sysarr : SystemArrays
         The packed constant system (see the module's description).
-    contacts : tuple of numpy.ndarray
+    contacts : Contacts
         The packed contacts.
-    geo : tuple of numpy.ndarray
+    geo : Geometry
         Where the contacts are, from :func:`geometry` at the time of ``X``.
     """
-    minv, f0, kcd, kci, kcp, speed = sysarr
-    c_x0, c_k, c_c, c_p0, c_beam, c_nm, c_len, c_side, c_twin, e_ptr, e_dof, e_coef = contacts
-    on, phi, dphi, rough = geo
+    minv, speed = sysarr.minv, sysarr.speed
+    e_ptr, e_dof, e_coef = contacts.e_ptr, contacts.e_dof, contacts.e_coef
+    seg = contacts.segments
+    on, phi, dphi, rough = geo.on, geo.phi, geo.dphi, geo.rough
     n = minv.size
     q = X[:n]
     v = X[n:]
     acc = out[n:]
-    _residual(acc, f0, kcd, kci, kcp, X)
-    for c in range(c_x0.size):
+    _residual(acc, sysarr.f0, sysarr.kc_data, sysarr.kc_indices, sysarr.kc_indptr, X)
+    for c in range(contacts.x0.size):
         d = -rough[c, 0]
         dd = -rough[c, 1]
         for p in range(e_ptr[c], e_ptr[c + 1]):
             d += e_coef[p] * q[e_dof[p]]
             dd += e_coef[p] * v[e_dof[p]]
-        b = c_beam[c]
+        b, nm = 0, 0
         if on[c]:
-            for i in range(c_nm[c]):
+            b = seg.beam_start[geo.segment[c]]
+            nm = seg.modes[geo.segment[c]]
+            for i in range(nm):
                 d -= phi[c, i] * q[b + i]
                 dd -= phi[c, i] * v[b + i] + speed * dphi[c, i] * q[b + i]
-        fc = c_p0[c] + c_k[c] * d + c_c[c] * dd
+        fc = contacts.p0[c] + contacts.k[c] * d + contacts.c[c] * dd
         force[c] = fc
         for p in range(e_ptr[c], e_ptr[c + 1]):
             acc[e_dof[p]] -= e_coef[p] * fc
-        if on[c]:
-            for i in range(c_nm[c]):
-                acc[b + i] += phi[c, i] * fc
+        for i in range(nm):
+            acc[b + i] += phi[c, i] * fc
     for i in range(n):
         acc[i] *= minv[i]
         out[i] = v[i]
@@ -228,16 +264,16 @@ def derivative(t, X, out, force, sysarr, contacts, prof, geo):
         Receives ``dX/dt`` (``N``).
     force : numpy.ndarray
         Receives the contact forces (N), one per contact.
-    sysarr : tuple
+    sysarr : SystemArrays
         The packed constant system (see the module's description).
-    contacts : tuple of numpy.ndarray
+    contacts : Contacts
         The packed contacts.
-    prof : tuple
+    prof : Profile
         The packed irregularity profiles.
-    geo : tuple of numpy.ndarray
+    geo : Geometry
         Scratch for the contact geometry (from :func:`geometry_buffers`).
     """
-    geometry(t, sysarr[5], contacts, prof, geo)
+    geometry(t, sysarr.speed, contacts, prof, geo)
     forces(X, out, force, sysarr, contacts, geo)
 
 
@@ -257,7 +293,7 @@ def _buffers(nsteps, every, nchan):
 @njit(cache=True)
 def _work(contacts):
     """Contact geometry buffers and the contact forces (recorded, scratch)."""
-    nc = contacts[0].size
+    nc = contacts.x0.size
     return geometry_buffers(contacts), np.empty(nc), np.empty(nc)
 
 
@@ -269,7 +305,7 @@ def _record(step, t, X, dX, force, probes, buffers, every):
     keeps this cheap enough to run at every step.
     """
     Y, peak, tpeak, low, tlow, y = buffers
-    pr_ptr, pr_idx, pr_coef = probes
+    pr_ptr, pr_idx, pr_coef = probes.ptr, probes.idx, probes.coef
     N = X.size
     nprobe = pr_ptr.size - 1
     for j in range(nprobe):
@@ -314,13 +350,13 @@ def rk4(X0, dt, nsteps, every, sysarr, contacts, prof, probes, nchan):
         Number of steps; steps ``0..nsteps`` are recorded.
     every : int
         Store every ``every``-th step in the history.
-    sysarr : tuple
+    sysarr : SystemArrays
         The packed constant system (see the module's description).
-    contacts : tuple of numpy.ndarray
+    contacts : Contacts
         The packed contacts.
-    prof : tuple
+    prof : Profile
         The packed irregularity profiles.
-    probes : tuple of numpy.ndarray
+    probes : Probes
         The packed output channels.
     nchan : int
         Number of channels: the probes' rows plus one per contact.
@@ -347,7 +383,7 @@ def rk4(X0, dt, nsteps, every, sysarr, contacts, prof, probes, nchan):
     now, force, scratch = _work(contacts)
     half = geometry_buffers(contacts)
     end = geometry_buffers(contacts)
-    speed = sysarr[5]
+    speed = sysarr.speed
     buf = _buffers(nsteps, every, nchan)
     geometry(0.0, speed, contacts, prof, now)
     h = 0.5 * dt
@@ -389,13 +425,13 @@ def linearization(t, n, sysarr_dense, contacts, prof, geo):
         Time (s).
     n : int
         Number of DOFs.
-    sysarr_dense : tuple
-        ``(K0, C0, f0, speed)`` (see the module's description).
-    contacts : tuple of numpy.ndarray
+    sysarr_dense : DenseSystem
+        The dense constant system (see the module's description).
+    contacts : Contacts
         The packed contacts.
-    prof : tuple
+    prof : Profile
         The packed irregularity profiles.
-    geo : tuple of numpy.ndarray
+    geo : Geometry
         Scratch for the contact geometry (from :func:`geometry_buffers`), overwritten.
 
     Returns
@@ -403,28 +439,29 @@ def linearization(t, n, sysarr_dense, contacts, prof, geo):
     K, C, f : numpy.ndarray
         ``n x n``, ``n x n`` and ``n``.
     """
-    K0, C0, f0, speed = sysarr_dense
-    c_x0, c_k, c_c, c_p0, c_beam, c_nm, c_len, c_side, c_twin, e_ptr, e_dof, e_coef = contacts
+    speed = sysarr_dense.speed
+    e_ptr, e_dof, e_coef = contacts.e_ptr, contacts.e_dof, contacts.e_coef
+    seg = contacts.segments
     geometry(t, speed, contacts, prof, geo)
-    on, phi, dphi, rough = geo
-    K = K0.copy()
-    C = C0.copy()
-    f = f0.copy()
+    on, phi, dphi, rough = geo.on, geo.phi, geo.dphi, geo.rough
+    K = sysarr_dense.K0.copy()
+    C = sysarr_dense.C0.copy()
+    f = sysarr_dense.f0.copy()
     a = np.zeros(n)
     b = np.zeros(n)
-    for c in range(c_x0.size):
+    for c in range(contacts.x0.size):
         for i in range(n):
             a[i] = 0.0
             b[i] = 0.0
         for p in range(e_ptr[c], e_ptr[c + 1]):
             a[e_dof[p]] += e_coef[p]
-        beam = c_beam[c]
         if on[c]:
-            for i in range(c_nm[c]):
+            beam = seg.beam_start[geo.segment[c]]
+            for i in range(seg.modes[geo.segment[c]]):
                 a[beam + i] -= phi[c, i]
                 b[beam + i] -= speed * dphi[c, i]
-        k, cc = c_k[c], c_c[c]
-        load = -c_p0[c] + k * rough[c, 0] + cc * rough[c, 1]
+        k, cc = contacts.k[c], contacts.c[c]
+        load = -contacts.p0[c] + k * rough[c, 0] + cc * rough[c, 1]
         for i in range(n):
             if a[i] == 0.0:
                 continue
@@ -452,17 +489,17 @@ def newmark(X0, dt, nsteps, every, sysarr, sysarr_dense, mass, contacts, prof, p
         Number of steps; steps ``0..nsteps`` are recorded.
     every : int
         Store every ``every``-th step in the history.
-    sysarr : tuple
+    sysarr : SystemArrays
         The packed constant system (for the recorded accelerations and forces).
-    sysarr_dense : tuple
-        ``(K0, C0, f0, speed)``.
+    sysarr_dense : DenseSystem
+        The dense constant system.
     mass : numpy.ndarray
         Generalized mass of every DOF (``n``).
-    contacts : tuple of numpy.ndarray
+    contacts : Contacts
         The packed contacts.
-    prof : tuple
+    prof : Profile
         The packed irregularity profiles.
-    probes : tuple of numpy.ndarray
+    probes : Probes
         The packed output channels.
     nchan : int
         Number of channels: the probes' rows plus one per contact.

@@ -15,6 +15,7 @@ initial state is zero.
 from __future__ import annotations
 
 import contextlib
+import copy
 import time
 from collections.abc import Sequence
 from dataclasses import dataclass, replace
@@ -28,9 +29,10 @@ from scipy.sparse import linalg as splinalg
 from threadpoolctl import ThreadpoolController
 
 from . import irregularity as irr_mod
-from . import kernel
+from . import kernel, layouts
 from .assembly import ROTATIONS, Assembler, outer_entries, point_force_entries, summed
 from .cache import ResultCache, nbytes
+from .layouts import KernelInputs, Segment
 from .structure import add_structure
 from .vehicles import SIDES, add_vehicle, train_length
 
@@ -339,9 +341,11 @@ class System:
         return self.K_geometric_sparse.toarray()
 
     def _attach_contacts(self):
+        """Each contact's segments: its side's top beam over ``0 < x < L``."""
         for c in self.contacts:
             beam = self.structure.contact[c.side]
-            c.extra["beam"] = beam
+            table = [Segment(0.0, beam.length, beam.start, beam.modes, beam.length)]
+            c.extra["segments"] = table if beam.start >= 0 else []
 
     def _equilibrium(self, elastic, weight):
         """Static solution, contact preloads and the static load ``f0``."""
@@ -428,7 +432,7 @@ class System:
         """Arrays for the compiled kernels."""
         sc = self.scenario
         KC = _without_zeros(sparse.hstack([self.K, self.C], format="csr"))
-        self._sys = (
+        self._sys = layouts.SystemArrays(
             1.0 / self.mass,
             self.f0,
             KC.data,
@@ -436,52 +440,111 @@ class System:
             KC.indptr.astype(np.int64),
             float(sc.speed),
         )
+        has_profile = sc.irregularity is not None and sc.irregularity.enabled
+        self._contacts = self._contact_layout(has_profile)
+        self._prof = self._profile_arrays(has_profile)
+        self._probes, self.outputs = self._probe_arrays()
+        self.channels = [c.name for c in self.outputs]
+
+    def _contact_layout(self, has_profile):
+        """The contacts' layout, their segments from ``extra["segments"]``."""
         cs = self.contacts
         e_ptr = np.cumsum([0] + [len(c.e) for c in cs]).astype(np.int64)
         e_dof = np.array([d for c in cs for d, _ in c.e], dtype=np.int64)
         e_coef = np.array([v for c in cs for _, v in c.e], dtype=float)
-        beams = [c.extra["beam"] for c in cs]
-        has_profile = sc.irregularity is not None and sc.irregularity.enabled
-        self._contacts = (
+        seg_ptr, segments = layouts.pack_segments([c.extra["segments"] for c in cs])
+        return layouts.Contacts(
             np.array([c.x0 for c in cs], dtype=float),
             np.array([c.k for c in cs], dtype=float),
             np.array([c.c for c in cs], dtype=float),
             np.array([c.preload for c in cs], dtype=float),
-            np.array([b.start for b in beams], dtype=np.int64),
-            np.array([b.modes for b in beams], dtype=np.int64),
-            np.array([b.length for b in beams], dtype=float),
             np.array([c.side if has_profile else -1 for c in cs], dtype=np.int64),
             self._twins(),
             e_ptr,
             e_dof.reshape(-1),
             e_coef.reshape(-1),
+            seg_ptr,
+            segments,
         )
-        self._prof = self._profile_arrays(has_profile)
-        self._probes, self.outputs = self._probe_arrays()
-        self.channels = [c.name for c in self.outputs]
 
     @cached_property
     def _dense(self):
         """Dense constant matrices for :meth:`matrices` and Newmark (built on first use)."""
-        return (self.K0, self.C0, self.f0, float(self.scenario.speed))
+        return layouts.DenseSystem(self.K0, self.C0, self.f0, float(self.scenario.speed))
 
     def _twins(self):
-        """For each contact, an earlier one at the same place on an identical beam, else -1."""
+        """For each contact, an earlier one at the same place on identical segments, else -1.
+
+        Identical: the same ``x_start``, ``x_end``, modes and length in every segment (the
+        beams may differ); mode shapes depend on nothing else.
+        """
         first, twins = {}, []
         for i, c in enumerate(self.contacts):
-            beam = c.extra["beam"]
-            j = first.setdefault((c.x0, beam.length, beam.modes), i) if beam.start >= 0 else i
+            table = tuple((s.x_start, s.x_end, s.modes, s.length) for s in c.extra["segments"])
+            j = first.setdefault((c.x0, table), i) if table else i
             twins.append(j if j != i else -1)
         return np.array(twins, dtype=np.int64)
+
+    def kernel_inputs(self, dense: bool = False) -> KernelInputs:
+        """The named layouts the compiled kernels take (:mod:`ttbis_core.layouts`).
+
+        Parameters
+        ----------
+        dense : bool
+            Also the dense constant system (built on first use: ``n x n`` matrices), for
+            Newmark and :func:`ttbis_core.kernel.linearization`.
+
+        Returns
+        -------
+        KernelInputs
+            The constant system, the contacts and their segments, the irregularity
+            profile, the output probes, and the dense system (None unless ``dense``).
+        """
+        return KernelInputs(
+            self._sys, self._contacts, self._prof, self._probes, self._dense if dense else None
+        )
+
+    def with_segments(self, tables: Sequence[Sequence[Segment]]) -> System:
+        """A copy of this system whose contacts run over other segments.
+
+        Everything else (matrices, statics, outputs) is shared with this system, so the
+        new segments must lie on its beams; the cached stability limits are those of the
+        scenario. This system is not changed.
+
+        Parameters
+        ----------
+        tables : sequence of sequence of Segment
+            Per contact, in the order of :attr:`contacts`, its segments in order along the
+            line (an empty one: rigid everywhere).
+
+        Returns
+        -------
+        System
+            The copy.
+
+        Raises
+        ------
+        ValueError
+            For a number of tables other than the number of contacts, or segments out of
+            order (see :func:`ttbis_core.layouts.pack_segments`).
+        """
+        if len(tables) != len(self.contacts):
+            raise ValueError(f"{len(tables)} segment tables for {len(self.contacts)} contacts")
+        new = copy.copy(self)
+        new.contacts = [copy.copy(c) for c in self.contacts]
+        for c, table in zip(new.contacts, tables, strict=True):
+            c.extra = {**c.extra, "segments": [Segment(*s) for s in table]}
+        new._contacts = new._contact_layout(bool(self._prof.on))
+        return new
 
     def _profile_arrays(self, on):
         sc = self.scenario
         if not on:
             empty = np.zeros((2, 2))
-            return (False, 0.0, 1.0, empty, empty)
+            return layouts.Profile(False, 0.0, 1.0, empty, empty)
         x_lo, x_hi = profile_extent(sc, [c.x0 for c in self.contacts])
         start, dx, r, dr = irr_mod.sampled(sc.irregularity, x_lo, x_hi)
-        return (True, start, dx, r, dr)
+        return layouts.Profile(True, start, dx, r, dr)
 
     def _probe_arrays(self):
         """Output channels as sparse rows over ``[X, dX/dt]`` plus the contact forces.
@@ -507,7 +570,7 @@ class System:
         ptr = np.cumsum([0] + [len(r) for r in rows]).astype(np.int64)
         idx = np.array([k for r in rows for k, _ in r], dtype=np.int64)
         coef = np.array([v for r in rows for _, v in r], dtype=float)
-        return (ptr, idx, coef), tuple(outputs)
+        return layouts.Probes(ptr, idx, coef), tuple(outputs)
 
     # ------------------------------------------------------------------ public
     def _geometry_buffers(self):
@@ -607,15 +670,16 @@ class System:
 
     def _contact_vectors(self, geo):
         """The contacts' ``a`` and ``b`` (see :meth:`sparse_matrices`) as sparse columns."""
-        on, phi, dphi, _ = geo
+        on, phi, dphi = geo.on, geo.phi, geo.dphi
+        seg = self._contacts.segments
         speed = float(self.scenario.speed)
         a_terms, b_terms = ([], [], []), ([], [], [])
         for i, c in enumerate(self.contacts):
             for dof, coef in c.e:
                 _append(a_terms, dof, i, coef)
             if on[i]:
-                start = c.extra["beam"].start
-                for m in range(c.extra["beam"].modes):
+                start = int(seg.beam_start[geo.segment[i]])
+                for m in range(int(seg.modes[geo.segment[i]])):
                     _append(a_terms, start + m, i, -phi[i, m])
                     _append(b_terms, start + m, i, -speed * dphi[i, m])
         shape = (self.n, len(self.contacts))

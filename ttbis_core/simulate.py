@@ -386,21 +386,22 @@ def integrate(system: System, history: bool = True) -> tuple:
     nsteps = _steps(sc)
     every = sc.output_every if history else nsteps + 1
     nchan = len(system.channels)
-    args = (system._sys, system._contacts, system._prof)
+    inputs = system.kernel_inputs(dense=sc.method != "rk4")
+    args = (inputs.system, inputs.contacts, inputs.profile)
     if sc.method == "rk4":
-        out = kernel.rk4(system.x0, sc.dt, nsteps, every, *args, system._probes, nchan)
+        out = kernel.rk4(system.x0, sc.dt, nsteps, every, *args, inputs.probes, nchan)
     else:
         out = kernel.newmark(
             system.x0,
             sc.dt,
             nsteps,
             every,
-            system._sys,
-            system._dense,
+            inputs.system,
+            inputs.dense,
             system.mass,
-            system._contacts,
-            system._prof,
-            system._probes,
+            inputs.contacts,
+            inputs.profile,
+            inputs.probes,
             nchan,
         )
     (Y, peak, tpeak, low, tlow, last), status, step = out

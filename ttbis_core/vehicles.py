@@ -48,7 +48,8 @@ class WheelContact:
     fixed_force : bool
         True: ``preload`` is a prescribed force, not from the statics.
     extra : dict
-        Filled in by the assembly: ``beam``, the handle of the beam under the contact.
+        Filled in by the assembly: ``segments``, the list of
+        :class:`~ttbis_core.layouts.Segment` the contact runs over along the line.
     body : BodyHandle or None
         The rigid body whose point is in contact (a wheelset), if any.
     point : tuple of float
