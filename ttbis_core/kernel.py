@@ -142,28 +142,31 @@ def geometry(t, speed, contacts, prof, geo):
         Overwritten (from :func:`geometry_buffers`).
     """
     seg = contacts.segments
-    on, phi, dphi, rough = geo.on, geo.phi, geo.dphi, geo.rough
-    for c in range(contacts.x0.size):
-        x = contacts.x0[c] + speed * t
-        lo, hi = contacts.seg_ptr[c], contacts.seg_ptr[c + 1]
+    x_start, x_end, length, modes = seg.x_start, seg.x_end, seg.length, seg.modes
+    seg_ptr, c_x0, c_twin, c_side = contacts.seg_ptr, contacts.x0, contacts.twin, contacts.side
+    on, active, phi, dphi, rough = geo.on, geo.segment, geo.phi, geo.dphi, geo.rough
+    p_on, p_x0, p_dx, p_r, p_dr = prof.on, prof.x0, prof.dx, prof.r, prof.dr
+    for c in range(c_x0.size):
+        x = c_x0[c] + speed * t
+        lo, hi = seg_ptr[c], seg_ptr[c + 1]
         inside = False
+        s = lo
         if hi > lo:
-            s = _find_segment(x, lo, hi, geo.segment[c], seg.x_start, seg.x_end)
-            geo.segment[c] = s
-            inside = x > seg.x_start[s] and x < seg.x_end[s]
+            s = _find_segment(x, lo, hi, active[c], x_start, x_end)
+            active[c] = s
+            inside = x > x_start[s] and x < x_end[s]
         on[c] = inside
-        twin = contacts.twin[c]
+        twin = c_twin[c]
         if inside and twin >= 0:
-            for i in range(seg.modes[geo.segment[c]]):
+            for i in range(modes[s]):
                 phi[c, i] = phi[twin, i]
                 dphi[c, i] = dphi[twin, i]
         elif inside:
-            s = geo.segment[c]
-            _modes(x - seg.x_start[s], seg.length[s], seg.modes[s], phi[c], dphi[c])
+            _modes(x - x_start[s], length[s], modes[s], phi[c], dphi[c])
         r, dr = 0.0, 0.0
-        side = contacts.side[c]
-        if prof.on and side >= 0:
-            r, dr = _profile(prof.x0, prof.dx, prof.r, prof.dr, side, x)
+        side = c_side[c]
+        if p_on and side >= 0:
+            r, dr = _profile(p_x0, p_dx, p_r, p_dr, side, x)
         rough[c, 0] = r
         rough[c, 1] = speed * dr
 
