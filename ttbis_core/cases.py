@@ -30,11 +30,7 @@ from .params import (
     Car,
     Contact,
     Irregularity,
-    MovingForce,
-    RigidBeamVehicle,
     Scenario,
-    Span,
-    SprungMass,
     Suspension,
     Track,
     Train,
@@ -43,6 +39,9 @@ from .params import (
     show,
     typical_text,
 )
+from .parts import part as find_part
+from .parts import part_of
+from .parts.registry import ROLES
 
 if TYPE_CHECKING:
     #: what ``overrides`` may be: ``{name: value}``, ``(name, value)`` pairs, or None
@@ -88,19 +87,10 @@ _NESTED = {
     (Scenario, "contact"): Contact,
     (Scenario, "irregularity"): Irregularity,
 }
-_KINDS = {
-    (Scenario, "bridge"): {"two-beams": Bridge, "single-span": Span},
-    (Scenario, "vehicle"): {
-        "train": Train,
-        "moving-force": MovingForce,
-        "sprung-mass": SprungMass,
-        "rigid-beam": RigidBeamVehicle,
-    },
-}
+#: the Scenario fields whose table names its part with ``kind`` (see :mod:`ttbis_core.parts`)
+_KINDS = {(Scenario, role) for role in ROLES}
 _META_KEYS = {"unit", "source", "note", "value"}
 
-# fields of a girder that ``bridge.<field>`` sets on both girders of a two-beam bridge
-BOTH_GIRDERS = ("EI", "mu", "damping", "damping_model", "rayleigh_f1", "rayleigh_f2")
 
 # short override names -> dotted field paths
 ALIASES = {
@@ -181,13 +171,14 @@ def _build(cls, table, where, folder):
             continue
         raw = table[name]
         if (cls, name) in _KINDS:
-            options = _KINDS[(cls, name)]
             kind = raw.get("kind")
             if "file" in raw:
                 kind = kind or _read(_resolve(folder, raw["file"], key)).get("kind")
-            if kind not in options:
-                raise ParameterError(f"{key}: kind {kind!r} not one of {sorted(options)}")
-            values[name] = _build(options[kind], raw, key, folder)
+            try:
+                found = find_part(name, kind)
+            except ParameterError as exc:
+                raise ParameterError(f"{key}: {exc}") from None
+            values[name] = _build(found.params, raw, key, folder)
         elif (cls, name) in _NESTED:
             values[name] = _build(_NESTED[(cls, name)], raw, key, folder)
         else:
@@ -264,8 +255,7 @@ def override_names(scenario: Scenario) -> list[str]:
     names = {name for name, value in flatten(scenario).items() if value is not None}
     names -= {"case"}
     names |= {a for a, target in ALIASES.items() if target in names}
-    if isinstance(scenario.bridge, Bridge):
-        names |= {f"bridge.{leaf}" for leaf in BOTH_GIRDERS}
+    names |= {f"bridge.{leaf}" for leaf in part_of(scenario.bridge).girder_fields(scenario.bridge)}
     if scenario.is_3d:
         names |= {n.replace("vehicle.car.", "car.") for n in names if n.startswith("vehicle.car.")}
     return sorted(names)
@@ -275,7 +265,8 @@ def _expand(scenario, name):
     """The dotted field paths that an override name sets."""
     if name in ALIASES:
         return [ALIASES[name]]
-    if isinstance(scenario.bridge, Bridge) and name.removeprefix("bridge.") in BOTH_GIRDERS:
+    shared = part_of(scenario.bridge).girder_fields(scenario.bridge)
+    if name.removeprefix("bridge.") in shared:
         leaf = name.split(".")[1]
         return [f"bridge.right.{leaf}", f"bridge.left.{leaf}"]
     if name.startswith("car."):

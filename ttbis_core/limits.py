@@ -21,7 +21,7 @@ from __future__ import annotations
 
 import math
 import os
-from dataclasses import dataclass, replace
+from dataclasses import dataclass
 from functools import lru_cache
 from pathlib import Path
 from typing import TYPE_CHECKING
@@ -30,8 +30,8 @@ from . import irregularity as irr_mod
 from .assembly import Assembler
 from .errors import TTBISError
 from .model import DENSE_BLOCK, EXACT_STATES, GRAVITY, profile_extent
-from .params import Bridge, Train
-from .vehicles import add_vehicle, car_centre_spacing, train_length
+from .parts import part_of
+from .vehicles import add_vehicle, train_length
 
 if TYPE_CHECKING:
     from .params import Scenario
@@ -337,7 +337,7 @@ def _unit(vehicle, contact):
 
     A train's unit is one car, assembled alone (a few milliseconds, then cached).
     """
-    one = replace(vehicle, cars=1) if isinstance(vehicle, Train) else vehicle
+    one = part_of(vehicle).unit(vehicle)
     asm = Assembler()
     contacts = add_vehicle(asm, _Bare(one, contact), GRAVITY)
     nnz = asm.stiffness(sparse=True).nnz + asm.damping(sparse=True).nnz
@@ -354,18 +354,13 @@ class _Bare:
 
 def _structure(sc):
     """``(DOFs, nnz of K and C, probes, modes under a wheel)`` of the bridge (and track)."""
-    modes = sc.bridge.modes
-    if not isinstance(sc.bridge, Bridge):
-        return modes, 2 * modes, 1, modes
-    layers = 4 if sc.with_track else 1
-    per_mode = 2 * (layers + 2 * (layers - 1))  # a chain of layers, in K and in C
-    return 2 * layers * modes, 2 * per_mode * modes, 2 * (2 if sc.with_track else 1), modes
+    return part_of(sc.bridge).size(sc)
 
 
 def _sizes(sc):
     """Counts of the run's DOFs, contacts, channels and non-zeros."""
     dofs, contacts, nnz, entries = _unit(sc.vehicle, sc.contact)
-    cars = sc.vehicle.cars if isinstance(sc.vehicle, Train) else 1
+    cars = part_of(sc.vehicle).units(sc.vehicle)
     n_s, nnz_s, probes, modes = _structure(sc)
     return _Sizes(
         n=n_s + cars * dofs,
@@ -381,9 +376,10 @@ def _sizes(sc):
 
 def _units_on_bridge(sc, cars):
     """Most cars that are on the bridge at once (they and the structure form one block)."""
-    if not isinstance(sc.vehicle, Train):
+    spacing = part_of(sc.vehicle).unit_spacing(sc.vehicle)
+    if spacing <= 0:
         return 1
-    return min(cars, math.ceil(sc.bridge.length / car_centre_spacing(sc.vehicle)) + 1)
+    return min(cars, math.ceil(sc.bridge.length / spacing) + 1)
 
 
 def _steps(sc):
@@ -393,14 +389,14 @@ def _steps(sc):
 
 def _exact_stability(sc, sizes):
     """Whether the stability check takes every eigenvalue of the dense state matrix."""
-    damped = not isinstance(sc.vehicle, Train) and getattr(sc.vehicle, "c", 0.0) > 0
+    damped = not sc.is_3d and getattr(sc.vehicle, "c", 0.0) > 0
     return sc.method == "rk4" and (2 * sizes.n <= EXACT_STATES or damped)
 
 
 def _who(sc):
     """``cars = N`` for a train of several cars, else nothing."""
-    several = isinstance(sc.vehicle, Train) and sc.vehicle.cars > 1
-    return f"cars = {sc.vehicle.cars}" if several else ""
+    cars = part_of(sc.vehicle).units(sc.vehicle)
+    return f"cars = {cars}" if cars > 1 else ""
 
 
 def _joined(*texts):

@@ -7,8 +7,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 import pandas as pd
 
-from .params import Bridge
-from .vehicles import train_length
+from .parts import part_of
 
 if TYPE_CHECKING:
     from .params import Scenario
@@ -51,10 +50,7 @@ def characteristic_length(scenario: Scenario) -> float:
         axle spacing (0 for a single axle).
     """
     v = scenario.vehicle
-    if hasattr(v, "car"):
-        car = v.car
-        return 2.0 * (car.bogie_semi_spacing + car.axle_semi_spacing)
-    return train_length(v)
+    return part_of(v).characteristic_length(v)
 
 
 def bridge_modes(scenario: Scenario, half_cycles: int = 1) -> pd.DataFrame:
@@ -77,7 +73,7 @@ def bridge_modes(scenario: Scenario, half_cycles: int = 1) -> pd.DataFrame:
         critical_speed_m_s`` (NaN speeds when ``d`` is 0).
     """
     b = scenario.bridge
-    beams = {"right": b.right, "left": b.left} if isinstance(b, Bridge) else {"bridge": b}
+    beams = part_of(b).girders(b)
     d = characteristic_length(scenario)
     rows = []
     for name, beam in beams.items():

@@ -486,8 +486,8 @@ class Bridge(_Params):
     modes: int = integer(
         doc="sine modes kept per beam (rails, layers and girders alike)", typical=_MODES
     )
-    right: Beam = None
-    left: Beam = None
+    right: Beam
+    left: Beam
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -529,7 +529,7 @@ class Track(_Params):
         bridge's).
     """
 
-    rail: Beam = None
+    rail: Beam
     kp: float = quantity("N/m", doc="rail pad stiffness per rail seat", typical=_LAYER_K)
     cp: float = quantity(
         "N s/m", "nonnegative", doc="rail pad damping per rail seat", typical=_LAYER_C
@@ -626,11 +626,11 @@ class Car(_Params):
 
     _ORDER = (("axle_semi_spacing", "bogie_semi_spacing", False),)
 
-    body: Body = None
-    bogie: Body = None
-    wheelset: Body = None
-    primary: Suspension = None
-    secondary: Suspension = None
+    body: Body
+    bogie: Body
+    wheelset: Body
+    primary: Suspension
+    secondary: Suspension
     bogie_semi_spacing: float = quantity(
         "m", doc="l_b: car centre to bogie centre", typical=(2.0, 15.0)
     )
@@ -674,7 +674,7 @@ class Train(_Params):
         The car, repeated ``cars`` times.
     """
 
-    car: Car = None
+    car: Car
     cars: int = integer(doc="number of cars", typical=(1, 200))
     gap: float = quantity(
         "m",
@@ -764,14 +764,17 @@ class Scenario(_Params):
         Name of the case the scenario was loaded from (the file's stem by default); not
         used by the model.
     bridge : Bridge or Span
-        Two girders (3-D train) or a single span (2-D validation vehicles).
+        Two girders (3-D train) or a single span (2-D validation vehicles): the parameters
+        of a registered bridge part (see :mod:`ttbis_core.parts`).
     track : Track or None
         The ballasted track; None for the 2-D cases. Used when ``with_track`` is true, its
-        rail also without it (fixed to the girders).
+        rail also without it (fixed to the girders). A part that needs it (``two-beams``)
+        refuses a scenario without it with a :class:`~ttbis_core.errors.ParameterError`.
     vehicle : Train or MovingForce or SprungMass or RigidBeamVehicle
-        What crosses the bridge.
+        What crosses the bridge: the parameters of a registered vehicle part.
     contact : Contact or None
-        Wheel-rail contact of a train; None for the 2-D vehicles.
+        Wheel-rail contact of a train (required by the ``train`` part); None for the 2-D
+        vehicles.
     irregularity : Irregularity or None
         Track irregularity; None (or ``enabled = false``) for smooth rails.
     """
@@ -790,16 +793,24 @@ class Scenario(_Params):
         default=True,
     )
     with_track: bool = flag(doc="TTBIS (ballasted track) or TBI (rail fixed to the girders)")
-    bridge: Bridge | Span = None
+    bridge: Bridge | Span
     track: Track | None = None
-    vehicle: Train | MovingForce | SprungMass | RigidBeamVehicle = None
+    vehicle: Train | MovingForce | SprungMass | RigidBeamVehicle
     contact: Contact | None = None
     irregularity: Irregularity | None = None
 
+    def __post_init__(self):
+        super().__post_init__()
+        from .parts import check_needs
+
+        check_needs(self)
+
     @property
     def is_3d(self) -> bool:
-        """True for the full train on two rails and two bridge beams."""
-        return isinstance(self.vehicle, Train)
+        """True for a vehicle part of the 3-D model (the train on two rails and two girders)."""
+        from .parts import part_of
+
+        return part_of(self.vehicle).is_3d
 
 
 def field_info(obj: object, name: str) -> dict[str, object]:

@@ -1378,65 +1378,15 @@ def _arrow(ax, x0, z0, x1, z1, text=None, **kw):
 
 
 def _schematic_2d(scenario, ax):
-    """Beam and 2-D validation vehicle (moving force, sprung mass, rigid beam)."""
-    from .params import MovingForce, RigidBeamVehicle, SprungMass
+    """Beam and 2-D validation vehicle, each drawn by its part (see :mod:`ttbis_core.parts`)."""
+    from .parts import part_of
 
-    span = scenario.bridge
-    L = span.length
+    L = scenario.bridge.length
     ax._ttbis_aspect = 1.0
-    depth = 0.04 * L
-    _box(ax, 0, -depth, L, depth, color="0.8", ec="0.3")
-    _support(ax, 0, -depth, 0.04 * L)
-    _support(ax, L, -depth, 0.04 * L, roller=True)
-    ax.text(
-        L / 2,
-        -depth - 0.07 * L,
-        f"L = {L:g} m, EI = {span.EI:.4g} N m$^2$, $\\mu$ = {span.mu:g} kg/m, {span.modes} modes",
-        ha="center",
-        fontsize=8,
-    )
-    v = scenario.vehicle
     h = 0.06 * L
-    if isinstance(v, MovingForce):
-        x = 0.35 * L
-        _arrow(ax, x, 2.5 * h, x, 0.05 * h)
-        ax.text(x, 2.6 * h, f"P = {v.force:.4g} N", ha="center", fontsize=8)
-    elif isinstance(v, SprungMass):
-        x = 0.35 * L
-        _kelvin(ax, x, 0.0, 1.6 * h, gap=0.0, damper=False, color="k")
-        _box(ax, x - 0.06 * L, 1.6 * h, 0.12 * L, 0.8 * h, color="0.9", ec="k")
-        ax.text(x, 2.0 * h, "$M_v$", ha="center", va="center", fontsize=9)
-        ax.text(
-            x + 0.04 * L,
-            0.8 * h,
-            f"$k_v$ = {v.k:.4g} N/m\n$c_v$ = {v.c:.4g} N s/m",
-            fontsize=7,
-            va="center",
-        )
-        ax.text(x, 2.6 * h, f"$M_v$ = {v.mass:g} kg, $M_w$ = 0", ha="center", fontsize=8)
-    elif isinstance(v, RigidBeamVehicle):
-        d = v.axle_spacing
-        x1 = 0.85 * L
-        x2 = x1 - d
-        for x in (x1, x2):
-            _kelvin(ax, x, 0.0, 1.6 * h, gap=0.012 * L, color="k")
-        _box(ax, x2 - 0.03 * L, 1.6 * h, d + 0.06 * L, 0.6 * h, color="0.9", ec="k")
-        ax.text(
-            0.5 * (x1 + x2),
-            1.9 * h,
-            f"$M_v$ = {v.mass / 1e3:g} t, $I$ = {v.pitch_inertia:.3g} kg m$^2$",
-            ha="center",
-            va="center",
-            fontsize=7,
-        )
-        ax.text(
-            0.5 * (x1 + x2),
-            0.8 * h,
-            f"d = {d:g} m\nk = {v.k:.4g} N/m, c = {v.c:.4g} N s/m",
-            ha="center",
-            fontsize=7,
-            va="center",
-        )
+    part_of(scenario.bridge).draw(ax, scenario)
+    v = scenario.vehicle
+    part_of(v).draw(ax, scenario)
     _arrow(ax, 0.05 * L, 3.3 * h, 0.2 * L, 3.3 * h, f"v = {scenario.speed:.4g} m/s")
     ax.set_xlim(-0.08 * L, 1.08 * L)
     ax.set_ylim(-0.16 * L, 3.8 * h)

@@ -20,12 +20,10 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from .damping import modal_ratios
-from .params import Bridge, Span
-from .vehicles import SIDES
 
 if TYPE_CHECKING:
-    from .assembly import Assembler
-    from .params import Scenario
+    from .assembly import Assembler, BeamHandle
+    from .params import Scenario, Track
 
 
 @dataclass(frozen=True)
@@ -46,8 +44,39 @@ class Structure:
     probes: dict  # output name -> BeamHandle, reported at mid-span
 
 
-def _beam(asm, name, params, length, modes, EI=None, mu=None):
-    """A beam with the damping model of ``params`` (EI and mu may be given instead)."""
+def add_beam(
+    asm: Assembler,
+    name: str,
+    params: object,
+    length: float,
+    modes: int,
+    EI: float | None = None,
+    mu: float | None = None,
+) -> BeamHandle:
+    """A beam with the damping model of ``params`` (EI and mu may be given instead).
+
+    Parameters
+    ----------
+    asm : Assembler
+        Receives the beam.
+    name : str
+        Its name (``bridge.right``, ``rail.left``...).
+    params : Beam or Span
+        Rigidity, mass and damping model.
+    length : float
+        Span (m).
+    modes : int
+        Sine modes kept.
+    EI : float, optional
+        Rigidity used instead of ``params.EI`` (N m^2).
+    mu : float, optional
+        Mass per length used instead of ``params.mu`` (kg/m).
+
+    Returns
+    -------
+    BeamHandle
+        The beam.
+    """
     EI = params.EI if EI is None else EI
     mu = params.mu if mu is None else mu
     j = np.arange(1, modes + 1)
@@ -56,9 +85,32 @@ def _beam(asm, name, params, length, modes, EI=None, mu=None):
     return asm.add_beam(name, EI, mu, length, modes, zeta)
 
 
-def _track_side(asm, name, girder, track, length, modes):
-    """Rail, sleeper and ballast layers on one girder; returns the rail."""
-    rail = _beam(asm, f"rail.{name}", track.rail, length, modes)
+def add_track_side(
+    asm: Assembler, name: str, girder: BeamHandle, track: Track, length: float, modes: int
+) -> BeamHandle:
+    """Rail, sleeper and ballast layers on one girder.
+
+    Parameters
+    ----------
+    asm : Assembler
+        Receives the beams and layers.
+    name : str
+        The side (``right`` or ``left``).
+    girder : BeamHandle
+        The girder the subgrade layer rests on.
+    track : Track
+        The track parameters.
+    length : float
+        Span (m).
+    modes : int
+        Sine modes kept.
+
+    Returns
+    -------
+    BeamHandle
+        The rail.
+    """
+    rail = add_beam(asm, f"rail.{name}", track.rail, length, modes)
     sleeper = asm.add_beam(f"sleeper.{name}", 0.0, track.ms / track.spacing, length, modes)
     ballast = asm.add_beam(f"ballast.{name}", 0.0, track.mba / track.spacing, length, modes)
     asm.add_layer(rail, sleeper, track.kp / track.spacing, track.cp / track.spacing)
@@ -70,43 +122,21 @@ def _track_side(asm, name, girder, track, length, modes):
 def add_structure(asm: Assembler, scenario: Scenario) -> Structure:
     """Add the beams of the scenario's bridge (and track) to the assembler.
 
+    The bridge's part (see :mod:`ttbis_core.parts`) builds them.
+
     Parameters
     ----------
     asm : Assembler
         Receives the beams and the layers between them.
     scenario : Scenario
-        Its ``bridge`` (a :class:`~ttbis_core.params.Span` or a
-        :class:`~ttbis_core.params.Bridge`), ``track`` and ``with_track``.
+        Its ``bridge`` (any registered bridge part's parameters), ``track`` and
+        ``with_track``.
 
     Returns
     -------
     Structure
         The beams the wheels run on and the beams reported.
-
-    Raises
-    ------
-    TypeError
-        For a bridge of another type.
     """
-    bridge = scenario.bridge
-    L, n = bridge.length, bridge.modes
-    if isinstance(bridge, Span):
-        beam = _beam(asm, "bridge", bridge, L, n)
-        return Structure((beam,), {"bridge.mid": beam})
-    if not isinstance(bridge, Bridge):
-        raise TypeError(f"unknown bridge type {type(bridge).__name__}")
-    contact, probes = [], {}
-    rail = scenario.track.rail
-    for name, _ in SIDES:
-        girder = getattr(bridge, name)
-        if scenario.with_track:
-            beam = _beam(asm, f"bridge.{name}", girder, L, n)
-            top = _track_side(asm, name, beam, scenario.track, L, n)
-            probes[f"rail.{name}.mid"] = top
-        else:
-            EI, mu = girder.EI + rail.EI, girder.mu + rail.mu
-            beam = _beam(asm, f"bridge.{name}", girder, L, n, EI, mu)
-            top = beam
-        probes[f"bridge.{name}.mid"] = beam
-        contact.append(top)
-    return Structure(tuple(contact), probes)
+    from .parts import part_of
+
+    return part_of(scenario.bridge).build(asm, scenario, 0.0)

@@ -14,11 +14,10 @@ from dataclasses import dataclass, field
 from typing import TYPE_CHECKING
 
 from .assembly import RIGID_DOFS, WHEELSET_DOFS
-from .params import MovingForce, RigidBeamVehicle, SprungMass, Train
 
 if TYPE_CHECKING:
     from .assembly import Assembler
-    from .params import Car, Contact, Scenario
+    from .params import Car, Contact, MovingForce, RigidBeamVehicle, Scenario, SprungMass, Train
 
 SIDES = (("right", +1.0), ("left", -1.0))
 
@@ -187,26 +186,22 @@ def add_train(asm: Assembler, train: Train, contact: Contact, g: float) -> list[
     return contacts
 
 
-def train_length(vehicle: Train | MovingForce | SprungMass | RigidBeamVehicle) -> float:
+def train_length(vehicle: object) -> float:
     """Distance from the first to the last axle (m).
 
     Parameters
     ----------
-    vehicle : Train or MovingForce or SprungMass or RigidBeamVehicle
-        Any vehicle.
+    vehicle : object
+        Any registered vehicle part's parameters.
 
     Returns
     -------
     float
-        0 for a single-axle vehicle (moving force, sprung mass).
+        0 for a single-axle vehicle (moving force, sprung mass); see the part's ``length``.
     """
-    if isinstance(vehicle, Train):
-        car = vehicle.car
-        one = 2.0 * (car.bogie_semi_spacing + car.axle_semi_spacing)
-        return one + (vehicle.cars - 1) * car_centre_spacing(vehicle)
-    if isinstance(vehicle, RigidBeamVehicle):
-        return vehicle.axle_spacing
-    return 0.0
+    from .parts import part_of
+
+    return part_of(vehicle).length(vehicle)
 
 
 def add_moving_force(asm: Assembler, vehicle: MovingForce, g: float) -> list[WheelContact]:
@@ -279,7 +274,7 @@ def add_rigid_beam(asm: Assembler, vehicle: RigidBeamVehicle, g: float) -> list[
 
 
 def add_vehicle(asm: Assembler, scenario: Scenario, g: float) -> list[WheelContact]:
-    """Add the scenario's vehicle, whatever its type, to the assembler.
+    """Add the scenario's vehicle, whatever its part, to the assembler.
 
     Parameters
     ----------
@@ -293,21 +288,8 @@ def add_vehicle(asm: Assembler, scenario: Scenario, g: float) -> list[WheelConta
     Returns
     -------
     list of WheelContact
-        The vehicle's contacts (see :func:`add_train`, :func:`add_moving_force`,
-        :func:`add_sprung_mass`, :func:`add_rigid_beam`).
-
-    Raises
-    ------
-    TypeError
-        For a vehicle of another type.
+        The vehicle's contacts, from its part's ``build`` (see :mod:`ttbis_core.parts`).
     """
-    v = scenario.vehicle
-    if isinstance(v, Train):
-        return add_train(asm, v, scenario.contact, g)
-    if isinstance(v, MovingForce):
-        return add_moving_force(asm, v, g)
-    if isinstance(v, SprungMass):
-        return add_sprung_mass(asm, v, g)
-    if isinstance(v, RigidBeamVehicle):
-        return add_rigid_beam(asm, v, g)
-    raise TypeError(f"unknown vehicle type {type(v).__name__}")
+    from .parts import part_of
+
+    return part_of(scenario.vehicle).build(asm, scenario, g)

@@ -1,0 +1,26 @@
+"""Parts: one module per bridge and vehicle type, found through :mod:`.registry`.
+
+Importing this package registers the built-in parts: the vehicles ``train``,
+``moving-force``, ``sprung-mass`` and ``rigid-beam`` and the bridges ``two-beams`` and
+``single-span``.
+"""
+
+from . import moving_force, rigid_beam, single_span, sprung_mass, train, two_beams
+from .registry import Part, check_needs, kind_of, kinds, part, part_of, register, unregister
+
+__all__ = [
+    "Part",
+    "check_needs",
+    "kind_of",
+    "kinds",
+    "moving_force",
+    "part",
+    "part_of",
+    "register",
+    "rigid_beam",
+    "single_span",
+    "sprung_mass",
+    "train",
+    "two_beams",
+    "unregister",
+]
