@@ -2,7 +2,9 @@
 
 Each module may import only modules of its own layer or of a layer listed before it, and
 the graph has no cycle. The package's ``__init__`` (the public facade) is left out; so is
-the package version, which ``sweep.runner`` reads at call time.
+the package version, which ``sweep.runner`` reads at call time, and imports made only for
+type annotations (under ``if TYPE_CHECKING:``). The parts (``ttbis_core.parts``) register
+themselves in ``ttbis_core.registry``, which the layers below them ask at run time.
 """
 
 from __future__ import annotations
@@ -16,11 +18,13 @@ ROOT = Path(ttbis_core.__file__).parent
 
 #: the layers of ARCHITECTURE.md's picture, from the bottom (imported) to the top (importing)
 LAYERS = [
-    {"errors", "cache", "layouts"},
+    {"errors", "cache", "layouts", "registry", "drawing"},
     {"params"},
-    {"cases", "damping"},
+    {"damping"},
     {"assembly"},
     {"vehicles", "structure", "irregularity", "kernel"},
+    {"parts"},
+    {"cases"},
     {"model"},
     {"limits"},
     {"simulate"},
@@ -38,11 +42,20 @@ def _module(path: Path) -> str:
     return parts[0]
 
 
+def _runtime_nodes(tree: ast.AST):
+    """Every node of ``tree`` except those under ``if TYPE_CHECKING:`` (type-only imports)."""
+    for node in ast.iter_child_nodes(tree):
+        if isinstance(node, ast.If) and getattr(node.test, "id", None) == "TYPE_CHECKING":
+            continue
+        yield node
+        yield from _runtime_nodes(node)
+
+
 def _imports(path: Path) -> set[str]:
-    """The package modules (first component) that ``path`` imports, at any depth."""
+    """The package modules (first component) that ``path`` imports at run time, at any depth."""
     found = set()
     in_package = path.parent != ROOT
-    for node in ast.walk(ast.parse(path.read_text())):
+    for node in _runtime_nodes(ast.parse(path.read_text())):
         if not isinstance(node, ast.ImportFrom) or not node.level:
             continue
         up = node.level - (1 if in_package else 0)

@@ -14,7 +14,7 @@ from ttbis_core.cases import CASES, DATA_DIR
 from ttbis_core.errors import ParameterError
 from ttbis_core.params import _Params, quantity
 from ttbis_core.parts import Part, kind_of, kinds, part, part_of, register, unregister
-from ttbis_core.parts.registry import ROLES
+from ttbis_core.registry import ROLES
 from ttbis_core.vehicles import WheelContact
 
 BUILT_IN = {

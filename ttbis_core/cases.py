@@ -41,7 +41,7 @@ from .params import (
 )
 from .parts import part as find_part
 from .parts import part_of
-from .parts.registry import ROLES
+from .registry import ROLES
 
 if TYPE_CHECKING:
     #: what ``overrides`` may be: ``{name: value}``, ``(name, value)`` pairs, or None

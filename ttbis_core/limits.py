@@ -30,7 +30,7 @@ from . import irregularity as irr_mod
 from .assembly import Assembler
 from .errors import TTBISError
 from .model import DENSE_BLOCK, EXACT_STATES, GRAVITY, profile_extent
-from .parts import part_of
+from .registry import part_of
 from .vehicles import add_vehicle, train_length
 
 if TYPE_CHECKING:

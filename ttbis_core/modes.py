@@ -7,7 +7,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 import pandas as pd
 
-from .parts import part_of
+from .registry import part_of
 
 if TYPE_CHECKING:
     from .params import Scenario

@@ -801,14 +801,14 @@ class Scenario(_Params):
 
     def __post_init__(self):
         super().__post_init__()
-        from .parts import check_needs
+        from .registry import check_needs
 
         check_needs(self)
 
     @property
     def is_3d(self) -> bool:
         """True for a vehicle part of the 3-D model (the train on two rails and two girders)."""
-        from .parts import part_of
+        from .registry import part_of
 
         return part_of(self.vehicle).is_3d
 

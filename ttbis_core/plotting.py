@@ -28,6 +28,12 @@ import numpy as np
 import pandas as pd
 from matplotlib.ticker import FuncFormatter
 
+from .drawing import arrow as _arrow
+from .drawing import box as _box
+from .drawing import kelvin as _kelvin
+from .drawing import spring as _spring
+from .drawing import support as _support
+from .drawing import wheel as _wheel
 from .model import Channel
 from .params import flatten
 
@@ -1318,68 +1324,9 @@ def wagon_bars(table: pd.DataFrame, outputs: object = None) -> Figure:
 # --------------------------------------------------------------------------- schematic
 
 
-def _spring(ax, x, z0, z1, width=0.25, turns=5, **kw):
-    """A vertical zigzag spring from height ``z0`` to ``z1`` at ``x``."""
-    n = 2 * turns
-    zs = np.linspace(z0, z1, n + 3)
-    xs = np.full_like(zs, x)
-    xs[1:-1] = x + width * np.resize([1, -1], n + 1) / 2
-    xs[1], xs[-2] = x, x
-    ax.plot(xs, zs, lw=0.9, **kw)
-
-
-def _damper(ax, x, z0, z1, width=0.22, **kw):
-    """A vertical dashpot from ``z0`` to ``z1`` at ``x``."""
-    zm = 0.5 * (z0 + z1)
-    h = 0.25 * abs(z1 - z0)
-    ax.plot([x, x], [z0, zm - h / 2], lw=0.9, **kw)
-    ax.plot(
-        [x - width / 2, x - width / 2, x + width / 2, x + width / 2],
-        [zm + h / 2, zm - h / 2, zm - h / 2, zm + h / 2],
-        lw=0.9,
-        **kw,
-    )
-    ax.plot([x - width / 3, x + width / 3], [zm, zm], lw=1.6, **kw)
-    ax.plot([x, x], [zm, z1], lw=0.9, **kw)
-
-
-def _kelvin(ax, x, z0, z1, gap=0.18, damper=True, width=0.25, turns=5, **kw):
-    """A spring (and a dashpot beside it) between ``z0`` and ``z1``."""
-    if damper:
-        _spring(ax, x - gap, z0, z1, width=width, turns=turns, **kw)
-        _damper(ax, x + gap, z0, z1, width=0.9 * width, **kw)
-    else:
-        _spring(ax, x, z0, z1, width=width, turns=turns, **kw)
-
-
-def _support(ax, x, z, size=0.6, roller=False):
-    ax.fill([x, x - size / 2, x + size / 2], [z, z - size, z - size], color="0.35")
-    if roller:
-        ax.plot([x - size / 2, x + size / 2], [z - size * 1.25] * 2, color="0.35", lw=1)
-
-
-def _box(ax, x0, z0, w, h, **kw):
-    from matplotlib.patches import Rectangle
-
-    ax.add_patch(Rectangle((x0, z0), w, h, **kw))
-
-
-def _wheel(ax, x, r, **kw):
-    from matplotlib.patches import Ellipse
-
-    ax.add_patch(Ellipse((x, r), 2 * r * ax._ttbis_aspect, 2 * r, fill=False, lw=1.1, **kw))
-    ax.plot([x], [r], "k.", ms=3)
-
-
-def _arrow(ax, x0, z0, x1, z1, text=None, **kw):
-    ax.annotate("", (x1, z1), (x0, z0), arrowprops={"arrowstyle": "->", "lw": 1.0, **kw})
-    if text:
-        ax.text(x1, z1, " " + text, fontsize=8, va="center")
-
-
 def _schematic_2d(scenario, ax):
     """Beam and 2-D validation vehicle, each drawn by its part (see :mod:`ttbis_core.parts`)."""
-    from .parts import part_of
+    from .registry import part_of
 
     L = scenario.bridge.length
     ax._ttbis_aspect = 1.0

@@ -137,6 +137,6 @@ def add_structure(asm: Assembler, scenario: Scenario) -> Structure:
     Structure
         The beams the wheels run on and the beams reported.
     """
-    from .parts import part_of
+    from .registry import part_of
 
     return part_of(scenario.bridge).build(asm, scenario, 0.0)

@@ -199,7 +199,7 @@ def train_length(vehicle: object) -> float:
     float
         0 for a single-axle vehicle (moving force, sprung mass); see the part's ``length``.
     """
-    from .parts import part_of
+    from .registry import part_of
 
     return part_of(vehicle).length(vehicle)
 
@@ -290,6 +290,6 @@ def add_vehicle(asm: Assembler, scenario: Scenario, g: float) -> list[WheelConta
     list of WheelContact
         The vehicle's contacts, from its part's ``build`` (see :mod:`ttbis_core.parts`).
     """
-    from .parts import part_of
+    from .registry import part_of
 
     return part_of(scenario.vehicle).build(asm, scenario, g)

@@ -5,8 +5,8 @@ Importing this package registers the built-in parts: the vehicles ``train``,
 ``single-span``.
 """
 
+from ..registry import Part, check_needs, kind_of, kinds, part, part_of, register, unregister
 from . import moving_force, rigid_beam, single_span, sprung_mass, train, two_beams
-from .registry import Part, check_needs, kind_of, kinds, part, part_of, register, unregister
 
 __all__ = [
     "Part",

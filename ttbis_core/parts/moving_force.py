@@ -5,8 +5,8 @@ from __future__ import annotations
 from typing import TYPE_CHECKING
 
 from ..params import MovingForce
+from ..registry import Part, register
 from ..vehicles import add_moving_force
-from .registry import Part, register
 
 if TYPE_CHECKING:
     from ..assembly import Assembler
@@ -57,7 +57,7 @@ class MovingForcePart(Part):
         scenario : Scenario
             The scenario drawn.
         """
-        from ..plotting import _arrow
+        from ..drawing import arrow as _arrow
 
         L = scenario.bridge.length
         h, x = 0.06 * L, 0.35 * L

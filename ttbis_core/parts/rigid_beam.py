@@ -5,8 +5,8 @@ from __future__ import annotations
 from typing import TYPE_CHECKING
 
 from ..params import RigidBeamVehicle
+from ..registry import Part, register
 from ..vehicles import add_rigid_beam
-from .registry import Part, register
 
 if TYPE_CHECKING:
     from ..assembly import Assembler
@@ -72,7 +72,8 @@ class RigidBeamPart(Part):
         scenario : Scenario
             The scenario drawn.
         """
-        from ..plotting import _box, _kelvin
+        from ..drawing import box as _box
+        from ..drawing import kelvin as _kelvin
 
         v, L = scenario.vehicle, scenario.bridge.length
         h, d = 0.06 * L, v.axle_spacing

@@ -5,8 +5,8 @@ from __future__ import annotations
 from typing import TYPE_CHECKING
 
 from ..params import Span
+from ..registry import Part, register
 from ..structure import Structure, add_beam
-from .registry import Part, register
 
 if TYPE_CHECKING:
     from ..assembly import Assembler
@@ -58,7 +58,8 @@ class SingleSpanPart(Part):
         scenario : Scenario
             The scenario drawn.
         """
-        from ..plotting import _box, _support
+        from ..drawing import box as _box
+        from ..drawing import support as _support
 
         span = scenario.bridge
         L = span.length

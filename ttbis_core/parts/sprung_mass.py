@@ -5,8 +5,8 @@ from __future__ import annotations
 from typing import TYPE_CHECKING
 
 from ..params import SprungMass
+from ..registry import Part, register
 from ..vehicles import add_sprung_mass
-from .registry import Part, register
 
 if TYPE_CHECKING:
     from ..assembly import Assembler
@@ -57,7 +57,8 @@ class SprungMassPart(Part):
         scenario : Scenario
             The scenario drawn.
         """
-        from ..plotting import _box, _kelvin
+        from ..drawing import box as _box
+        from ..drawing import kelvin as _kelvin
 
         v, L = scenario.vehicle, scenario.bridge.length
         h, x = 0.06 * L, 0.35 * L

@@ -6,8 +6,8 @@ from dataclasses import replace
 from typing import TYPE_CHECKING
 
 from ..params import Train
+from ..registry import Part, register
 from ..vehicles import add_train, car_centre_spacing
-from .registry import Part, register
 
 if TYPE_CHECKING:
     from ..assembly import Assembler

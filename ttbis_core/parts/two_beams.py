@@ -10,9 +10,9 @@ from __future__ import annotations
 from typing import TYPE_CHECKING
 
 from ..params import Bridge
+from ..registry import Part, register
 from ..structure import Structure, add_beam, add_track_side
 from ..vehicles import SIDES
-from .registry import Part, register
 
 if TYPE_CHECKING:
     from ..assembly import Assembler

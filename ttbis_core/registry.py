@@ -14,11 +14,11 @@ from __future__ import annotations
 
 from typing import TYPE_CHECKING, ClassVar
 
-from ..errors import ParameterError
+from .errors import ParameterError
 
 if TYPE_CHECKING:
-    from ..assembly import Assembler
-    from ..params import Scenario
+    from .assembly import Assembler
+    from .params import Scenario
 
 #: the roles a part may fill: the fields of a scenario that a part's parameters go in
 ROLES = ("bridge", "vehicle")
