@@ -20,7 +20,7 @@ class SingleSpanPart(Part):
     Attributes
     ----------
     role, kind, params
-        See :class:`~ttbis_core.parts.registry.Part`.
+        See :class:`~ttbis_core.registry.Part`.
     """
 
     role = "bridge"

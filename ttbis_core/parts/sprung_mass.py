@@ -21,7 +21,7 @@ class SprungMassPart(Part):
     Attributes
     ----------
     role, kind, params
-        See :class:`~ttbis_core.parts.registry.Part`.
+        See :class:`~ttbis_core.registry.Part`.
     """
 
     role = "vehicle"

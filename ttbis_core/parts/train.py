@@ -22,7 +22,7 @@ class TrainPart(Part):
     Attributes
     ----------
     role, kind, params, needs, is_3d
-        See :class:`~ttbis_core.parts.registry.Part`; it needs the ``contact`` table.
+        See :class:`~ttbis_core.registry.Part`; it needs the ``contact`` table.
     """
 
     role = "vehicle"

@@ -29,7 +29,7 @@ class TwoBeamsPart(Part):
     Attributes
     ----------
     role, kind, params, needs, is_3d
-        See :class:`~ttbis_core.parts.registry.Part`; it needs the ``track`` table (its
+        See :class:`~ttbis_core.registry.Part`; it needs the ``track`` table (its
         rail, also without the track layers).
     """
 
