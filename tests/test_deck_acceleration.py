@@ -16,9 +16,10 @@ import warnings
 import numpy as np
 import pandas as pd
 import pytest
+import scipy.sparse.linalg as sla
 
 import ttbis_core as tt
-from ttbis_core import deck_acceleration, load_trains, moving_loads
+from ttbis_core import coupled, deck_acceleration, load_trains, moving_loads
 from ttbis_core.damping import modal_ratios
 from ttbis_core.errors import ParameterError
 from ttbis_core.params import LoadTrainVehicle, Span
@@ -271,10 +272,13 @@ def test_one_axle_the_difference_is_the_modes_the_paper_model_leaves_out(one_axl
     9, ...: FE raw against modal 5, 15-16 %), which the filter removes; (c) mode 5 (21.4 Hz,
     inside the limit), which the paper's four modes leave out, and the girders' damping (the
     paper's mass-proportional 0.01 / j^2 against the line's Rayleigh law: 3.3-3.5 %). The
-    FE girder is the modal solution with every mode within 2.4 / 3.1 %; that rest is mostly
-    at mode 3 (7.7 Hz) and where the axle enters or leaves, and is not explained: it is not
-    sleeper passing (0.3 m sleepers: 3.0 / 2.7 %), nor the pads', sleepers' and ballast's
-    dashpots (all 0: 2.5 / 3.1 %), nor step or mesh. The filter and the modal count differ
+    FE girder is the modal solution with every mode within 2.4 / 3.1 %. That rest has two
+    causes, measured in :func:`test_one_axle_the_rest_is_the_track_band_and_the_composite_girder`:
+    content at 200-800 Hz as the axle enters and leaves, where the track's mass bounces on its
+    pads and ballast (the reference carries it rigidly), and, over the passage (0.6 %), FE
+    girders 0.036 % higher in frequency (the rails' EI and 83 sleepers on 50 m, not 83.3).
+    It is not sleeper passing (0.3 m sleepers: 3.0 / 2.7 %), nor the pads', sleepers' and
+    ballast's dashpots (all 0: 2.5 / 3.1 %), nor step or mesh. The filter and the modal count differ
     by 2.5-3.5 %: the filter passes part of mode 7 (41.9 / 43.5 Hz, gain 0.31 / 0.20) and
     nearly all of mode 6 (30.8 Hz, gain 0.98; zero at mid-span). Step and mesh (d): against 2
     elements per spacing and dt = 2e-4 s (here), 4 and 8 elements, dt down to 2.5e-5 s and
@@ -322,6 +326,104 @@ def test_one_axle_the_difference_is_the_modes_the_paper_model_leaves_out(one_axl
     worst = t[np.argmax(np.abs(ours - theirs))]
     exit_time = sc.bridge.length / 30.0
     assert worst < 0.05 or abs(worst - exit_time) < 0.05  # as the axle enters or leaves
+
+
+def _composite_span(sc, side, modes):
+    """The FE girder as the line builds it: the rail's EI with the girder's, its whole sleepers.
+
+    The line's rail is bonded to the girder through stiff pads and ballast, so below the
+    track's own band the two bend as one section (``EI_g + EI_rail``); and the line lays
+    ``floor(L / spacing)`` whole sleepers on the span (83 on 50 m), not ``L / spacing``.
+    """
+    track, length = sc.track, sc.bridge.length
+    sleepers = math.floor(length / track.spacing)
+    girder = getattr(sc.bridge, side)
+    return dataclasses.replace(
+        _fe_span(sc, side, modes),
+        EI=girder.EI + track.rail.EI,
+        mu=girder.mu + track.rail.mu + sleepers * (track.ms + track.mba) / length,
+    )
+
+
+#: a track 100 times stiffer again than STIFF: its own band moves from ~0.5 to ~1.45 kHz
+STIFFER = {key: 100.0 * value for key, value in STIFF.items()}
+
+
+@pytest.fixture(scope="module")
+def one_axle_stiffer():
+    """The one-axle run of :func:`one_axle` on the STIFFER track, every step of 2.5e-5 s kept."""
+    mp = pytest.MonkeyPatch()
+    mp.setattr(load_trains, "get", lambda name, span=None: load_trains.regular(1, 1.0, P))
+    over = {**STIFFER, "irregularity": False, "speed": 30.0, "duration": 1.7, "dt": 2.5e-5}
+    over.update({"track.elements_per_spacing": 2, "output_every": 1, "track.approach": 0.0})
+    sc = dataclasses.replace(
+        tt.load_case("discrete", over),
+        vehicle=LoadTrainVehicle(train="HSLM-A1", model="moving-force"),
+        contact=None,
+    )
+    try:
+        return _quiet(tt.simulate, sc)
+    finally:
+        mp.undo()
+
+
+@pytest.mark.parametrize("side", ["right", "left"])
+def test_one_axle_the_rest_is_the_track_band_and_the_composite_girder(
+    one_axle, one_axle_stiffer, side
+):
+    """Why the FE girder is off the every-mode modal solution by 2.4 / 3.1 % (right / left).
+
+    1. The FE line's girder modes (its own ``K`` and ``M``, eigenvalues by SciPy) are
+       0.0356 / 0.0345 % (right, modes 1 / 3; left 0.0345 / 0.0334 %) above the modal
+       reference's, and where a composite section puts them: the rail's EI adds 0.016 %
+       (``EI_rail / EI_g`` = 3.2e-4), the 83 whole sleepers on the 50 m span instead of 83.33
+       another 0.020 %. Mode 1 is there to 1.3e-7 / 1.4e-7, mode 3 1.1e-5 / 1.2e-5 below: the
+       track's mass starts to lag its girder, ``(f3 / 500 Hz)^2 m_track / 2 m`` = 1.2e-5. Over 1.7 s
+       mode 3 (7.7 Hz, 13 cycles) drifts by 1.6 degrees: the 0.6-0.7 % of the passage.
+    2. The rest sits in the track's own band, where the track's mass bounces on its pads and
+       ballast (the FE line's modes pile up at 460-540 Hz on the stiff track), while the
+       reference carries that mass rigidly: stored at every step of 5e-5 s, FE against modal,
+       both low-passed at 100 / 200 / 400 / 800 Hz: 0.21 / 0.71 / 1.85 / 2.35 % of the peak in
+       the first 0.1 s (right; left 0.21 / 0.73 / 1.94 / 2.54 %). On a track 100 times stiffer
+       again the band moves to about 1.45 kHz and the FE matches the composite modal solution
+       below 800 Hz (the 8th-order filter of :mod:`ttbis_core.deck_acceleration`) to 0.28 /
+       0.31 % (0.14 / 0.13 % as the axle enters), while the raw histories, which keep that
+       band, still differ by 3.6 / 3.7 %.
+    None of it is inside EN 1990 A2's range (30 Hz here), which is why the filtered histories
+    agree to 0.8 / 0.6 %
+    (:func:`test_one_axle_the_difference_is_the_modes_the_paper_model_leaves_out`).
+    """
+    result, _ = one_axle
+    sc = result.scenario
+    system = coupled.coupled_system(sc)
+    nl = system.n_line
+    w2 = sla.eigsh(
+        system.K[:nl, :nl].tocsc(), M=system.M[:nl, :nl].tocsc(), k=6, sigma=0, which="LM"
+    )[0]
+    fe = np.sort(np.sqrt(w2)) / (2 * np.pi)
+    first = {"right": fe[[0, 4]], "left": fe[[1, 5]]}[side]  # modes 1 and 3 of each girder
+    for j, f in zip((1, 3), first, strict=True):
+        reference = _fe_span(sc, side, 3)
+        composite = _composite_span(sc, side, 3)
+        lag = {1: 1e-6, 3: 2e-5}[j]  # the track's mass starts to lag its girder at mode 3
+        assert f / _beam_frequency(composite, j) - 1 == pytest.approx(0.0, abs=lag)
+        assert 3.0e-4 < f / _beam_frequency(reference, j) - 1 < 4.0e-4  # measured 3.56e-4
+
+    frame = one_axle_stiffer.frame
+    t = frame.index.to_numpy()
+    ours = frame[f"bridge.{side}.mid.acc"].to_numpy()
+    exact = _modal(_composite_span(sc, side, 40), _half(load_trains.regular(1, 1.0, P)), 30.0, t)
+    exact = np.asarray(exact)
+    lowpass = deck_acceleration.design(800.0, 1.0 / (t[1] - t[0]))
+    below = lowpass.apply(ours) - lowpass.apply(exact)
+    assert np.max(np.abs(below)) / _peak(exact) < 0.006  # measured 0.28 / 0.31 %
+    assert np.max(np.abs(below[t < 0.1])) / _peak(exact) < 0.003  # entry: 0.14 / 0.13 %
+    assert _off(ours, exact) > 0.02  # the raw histories keep the track's band: 3.6 / 3.7 %
+
+
+def _beam_frequency(span, j):
+    """Mode ``j`` of a simply supported Euler-Bernoulli span (Hz)."""
+    return (j * np.pi / span.length) ** 2 * math.sqrt(span.EI / span.mu) / (2 * np.pi)
 
 
 #: the resonance runs, by track: the reference track and one 100 times stiffer
