@@ -108,15 +108,19 @@ def _repeat_products(ops, f, x, y, out, times):
 
 
 @njit
-def _repeat_wheels(A0, A, x0, x, vehicle_wheels, out, times):
-    """The wheels' Cholesky solve and the vehicle's correction ``times`` times."""
+def _repeat_wheels(A0, A, x0, x, vehicle_wheels, reach, out, times):
+    """The wheels' Cholesky solve and the vehicle's correction ``times`` times.
+
+    As the step does them: the Cholesky on the envelope of ``A0``, the correction over each
+    vehicle row's non-zero wheels (``reach``).
+    """
     for _ in range(times):
         A[:] = A0
         x[:] = x0
         band.spd_solve(A, x)
         for i in range(out.size):
             s = 0.0
-            for c in range(x.size):
+            for c in range(reach[i, 0], reach[i, 1]):
                 s += vehicle_wheels[i, c] * x[c]
             out[i] = s
 
@@ -139,8 +143,12 @@ def breakdown(case, overrides, times=2000):
     ops, _, wheels = system.operators(sc.dt)
     rng = np.random.default_rng(0)
     nl, n, nc = ops.n_line, system.n, wheels.x0.size
-    B = rng.standard_normal((nc, nc))
-    spd = B @ B.T + nc * np.eye(nc)
+    # the wheels' system with the envelope of its vehicle coupling (the line couples only
+    # neighbouring wheels on a rail, within its window): a dense matrix would time the
+    # full Cholesky, which the step does not do
+    spd = ops.wheel_coupling + np.diag(1.0 / wheels.k)
+    reach = stepper._nonzero_reach(ops.vehicle_wheels)
+    ones = np.ones(nc)
     x_line, x_vehicle = rng.standard_normal(nl), rng.standard_normal(n - nl)
     parts = {
         "line's banded solve": (_repeat_line_solve, (ops, x_line, x_line.copy())),
@@ -151,7 +159,7 @@ def breakdown(case, overrides, times=2000):
         "vehicle's solve": (_repeat_vehicle_solve, (ops, x_vehicle, x_vehicle.copy())),
         "wheels' system (Cholesky, vehicle correction)": (
             _repeat_wheels,
-            (spd, spd.copy(), np.ones(nc), np.ones(nc), ops.vehicle_wheels, np.empty(n - nl)),
+            (spd, spd.copy(), ones, ones.copy(), ops.vehicle_wheels, reach, np.empty(n - nl)),
         ),
     }
     seconds = {name: _kernel_seconds(k, args, times) for name, (k, args) in parts.items()}
