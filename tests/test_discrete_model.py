@@ -88,10 +88,13 @@ def test_outputs_are_declared_with_the_paper_model_names():
     paper = tt.assemble(tt.load_case("paper")).channels
     shared = [c for c in paper if not c.startswith(("rail.", "sleeper."))]
     shared = [c for c in shared if not (c.startswith("bridge.") and c.endswith(".acc"))]
-    # the lateral wheel-rail forces come with the paper track's lateral contacts only
+    # the wheels' lateral forces too (tests/test_discrete_lateral.py: they mean the same)
     lateral = [c for c in shared if c.endswith(".lateral")]
-    shared = [c for c in shared if c not in lateral]
-    assert set(shared) <= names and not set(lateral) & names
+    assert set(shared) <= names and len(lateral) == 8 and set(lateral) <= names
+    assert (
+        result.output(lateral[0])
+        == tt.assemble(tt.load_case("paper")).outputs[paper.index(lateral[0])]
+    )
     for side in ("right", "left"):
         assert {f"rail.{side}.mid", f"sleeper.{side}.mid", f"ballast.{side}.max"} <= names
         assert {f"bridge.{side}.span1.mid", f"bridge.{side}.span2.mid.acc"} <= names
@@ -172,13 +175,23 @@ def test_continuous_girders_deflect_less_than_simply_supported_spans():
     ("overrides", "message"),
     [
         ({"contact.lateral": "creep"}, "contact.lateral = 'creep'"),
-        ({"irregularity.spectrum": "german-high"}, "lateral rail profiles"),
     ],
 )
 def test_what_the_discrete_track_does_not_model_is_refused(overrides, message):
     # (the Hertz contact, refused here before, runs now: tests/test_discrete_hertz.py)
     with pytest.raises(tt.ParameterError, match=message):
         tt.simulate(tt.load_case("discrete", {"duration": 0.01, **overrides}))
+
+
+def test_a_spectrum_with_lateral_rail_profiles_runs_on_the_discrete_track():
+    """Refused before (the rails move vertically only); now the lateral springs follow them.
+
+    (tests/test_discrete_lateral.py shows what it computes.)
+    """
+    result = _run({"irregularity": True, "irregularity.spectrum": "german-high", "duration": 0.2})
+    frame = result.frame
+    assert result.scenario.irregularity.spectrum == "german-high"
+    assert frame["car0.sway"].abs().max() > 0 and frame["contact0.1.right.lateral"].abs().max() > 0
 
 
 def test_a_sweep_leaves_discrete_runs_to_size_themselves(monkeypatch):

@@ -2,12 +2,14 @@
 
 The equations, ``y = [line DOFs, vehicle DOFs]``:
 
-    M y'' + C y' + K0 y + sum_c F_c a_c = f0,
+    M y'' + C y' + K0 y + sum_c F_c a_c = f0 + sum_c g_c r_y,c(x_c),
     F_c = P0_c + k_c (a_c . y - r_c(x_c)),   x_c = x0_c + v t,
 
 with ``a_c`` the wheel's vector ``e_c`` on the vehicle DOFs and minus the rail's shape
 functions at ``x_c`` on the line's (zero off the line: rigid ground), ``P0_c`` the static
-wheel load and ``k_c`` the linearised Hertz stiffness. A prescribed moving force (a load
+wheel load and ``k_c`` the linearised Hertz stiffness; ``g_c r_y,c`` is the load of the
+wheel's lateral spring (in ``K0``) anchored at its rail's lateral profile ``r_y,c`` (the
+rails are laterally rigid; zero without lateral profiles). A prescribed moving force (a load
 train's axle half on a rail) is a contact with ``k_c = 0`` and no ``e_c``: ``P0_c`` is the
 force, which enters the load only (its row of the wheels' system is the identity's, so
 its ``w_c`` is 0). Newmark's average acceleration
@@ -124,6 +126,11 @@ class Wheels(NamedTuple):
         linearised law (:mod:`ttbis_core.coupled.hertz`).
     delta0 : numpy.ndarray
         Each wheel's static Hertz compression ``G P0^(2/3)`` (m; 0 for the linearised law).
+    lateral : numpy.ndarray
+        Rail of the wheel's lateral profile, -1 without one (int64).
+    g_ptr, g_dof, g_coef : numpy.ndarray
+        The loads ``g_c`` a unit lateral displacement of the wheel's rail exerts (its
+        lateral spring's anchor moved), in compressed rows (global DOF numbers).
     """
 
     x0: np.ndarray
@@ -136,6 +143,10 @@ class Wheels(NamedTuple):
     e_coef: np.ndarray
     hertz: np.ndarray
     delta0: np.ndarray
+    lateral: np.ndarray
+    g_ptr: np.ndarray
+    g_dof: np.ndarray
+    g_coef: np.ndarray
 
 
 class Operators(NamedTuple):
@@ -382,6 +393,25 @@ def _roughness(t, wheels, prof, speed, r):
 
 
 @njit(cache=True)
+def _lateral_profile(t, wheels, prof, speed, rough):
+    """The lateral profile of every wheel's rail under it, into ``rough[:, 2]``."""
+    for c in range(wheels.x0.size):
+        rough[c, 2] = 0.0
+        if prof.lateral_on and wheels.lateral[c] >= 0:
+            x = wheels.x0[c] + speed * t
+            side = wheels.lateral[c]
+            rough[c, 2] = _profile(prof.x0, prof.dx, prof.lateral, prof.dlateral, side, x)[0]
+
+
+@njit(cache=True)
+def _add_lateral_loads(b, wheels, rough):
+    """``b += sum_c g_c r_y,c``: each wheel's lateral spring anchored at its rail's profile."""
+    for c in range(wheels.x0.size):
+        for p in range(wheels.g_ptr[c], wheels.g_ptr[c + 1]):
+            b[wheels.g_dof[p]] += wheels.g_coef[p] * rough[c, 2]
+
+
+@njit(cache=True)
 def _laws(wheels, beta, k, p0):
     """Each wheel's contact law in series with its rail element (see :mod:`.bubble`).
 
@@ -547,15 +577,19 @@ def run(
     nextra = nchan - (probes.ptr.size - 1)
     extra = np.empty(nextra)
     buf = _buffers(nsteps, every, nchan)
-    flat = np.zeros((1, 3))  # no lateral rail profile: no channel reads it (probes.rail < 0)
+    rough = np.zeros((nc, 3))  # column 2: the lateral profile (the lateral force channels)
     for step in range(nsteps + 1):
         t = step * dt
         locate(t, mesh, wheels, speed, active, dofs, shape, on, beta)
         _laws(wheels, beta, kc, pc)
         _roughness(t, wheels, prof, speed, r)
+        if prof.lateral_on:
+            _lateral_profile(t, wheels, prof, speed, rough)
         if step > 0:
             # right-hand side: loads at t plus the inertia and damping of the last state
             _inertia_damping_add(b, ops.f0, ops.mc_data, ops.indices, ops.indptr, inertia, damping)
+            if prof.lateral_on:
+                _add_lateral_loads(b, wheels, rough)
             for c in range(nc if not hertz_run else 0):  # Hertz: the forces come below
                 w = pc[c] - kc[c] * r[c]
                 if on[c]:
@@ -639,7 +673,7 @@ def run(
         _extras(
             y, wheels, dofs, shape, on, r, beta, k_now, p_now, extras, x_first0 + speed * t, extra
         )
-        if not _record(step, t, X, dX, extra, probes, buf, every, flat):
+        if not _record(step, t, X, dX, extra, probes, buf, every, rough):
             return buf, STATUS_NONFINITE, step, int(have.sum())
         if not math.isfinite(extra[0]):
             return buf, STATUS_NONFINITE, step, int(have.sum())

@@ -11,6 +11,13 @@ approach in the static equilibrium of the whole coupled system under gravity. A 
 contacts with no vehicle DOFs and no stiffness (half the axle load on each rail, in the load
 vector only); as the interaction model each axle is an unsprung and a sprung mass, whose
 contact springs ride the rails like the train's wheels.
+
+The rails are laterally rigid: a 3-D car's wheelsets are held laterally by the lateral
+wheel-rail springs of ``contact.lateral = "spring"`` (in the vehicle's ``K``), each
+anchored at its rail's lateral profile ``r_y(x_c)`` when the irregularity has one (a
+standard spectrum, a measured profile): a load ``g_c r_y(x_c)`` on the vehicle DOFs per
+wheel, the paper model's ``g`` (:class:`ttbis_core.layouts.Contacts`). The vertical
+profiles act on the flexible rails.
 """
 
 from __future__ import annotations
@@ -213,6 +220,13 @@ def window_size(factor: np.ndarray, rail: np.ndarray, samples: int = 9) -> int:
     return min(widest, n)
 
 
+def _compressed_columns(A: sparse.spmatrix) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """``(ptr, row, value)`` of the columns of ``A`` (int64, int64, float)."""
+    A = sparse.csc_matrix(A)
+    A.sort_indices()
+    return A.indptr.astype(np.int64), A.indices.astype(np.int64), A.data.astype(float)
+
+
 class CoupledSystem:
     """The train and the discrete line of one scenario, assembled for the integrator.
 
@@ -237,7 +251,11 @@ class CoupledSystem:
     mesh_x, mesh_dofs, mesh_coef : numpy.ndarray
         The rails' elements (see :func:`rail_mesh`).
     profile : ttbis_core.layouts.Profile
-        The sampled irregularity.
+        The sampled irregularity, the rails' lateral profiles included.
+    lateral_loads : scipy.sparse.csr_matrix
+        ``n x contacts``: column ``c`` is the load ``g_c`` a unit lateral displacement of
+        wheel ``c``'s rail exerts on the vehicle DOFs (the paper model's ``g``; empty
+        columns for a contact without a lateral spring).
     vehicle : ttbis_core.model.System
         The vehicle on rigid track, whose matrices, contacts and statics are used.
     n_line, n : int
@@ -262,7 +280,9 @@ class CoupledSystem:
     channels : list of str
         Their names.
     probes : ttbis_core.layouts.Probes
-        The linear channels as sparse rows over ``[y, y', y', y'']``.
+        The linear channels as sparse rows over ``[y, y', y', y'']``; a wheel's lateral
+        force (``<contact>.lateral``, as in the paper model) adds ``rail_coef`` times its
+        rail's lateral profile.
     extras : Extras
         The rows of the group-maximum channels (the most loaded sleeper).
     setup_times : dict
@@ -293,6 +313,7 @@ class CoupledSystem:
         x_nodes = np.asarray(self.line.x_nodes, dtype=float)
         self.x_start = start_position(scenario, x_nodes[0]) if x_start is None else x_start
         self._contacts()
+        self._lateral_terms()
         self.mesh_x, self.mesh_dofs, self.mesh_coef = rail_mesh(self.line, self.rank)
         tick = self._lap("rail shapes", tick)
         self.y0 = self._statics()
@@ -340,6 +361,52 @@ class CoupledSystem:
         if any(c.c for c in self.contacts):
             raise ParameterError("contact damping is not modelled on the discrete track")
 
+    def _coupled_index(self, k: int) -> int:
+        """The index over ``[y, y', y', y'']`` of the vehicle system's state index ``k``.
+
+        The vehicle system's state runs over ``[q, q', q', q'']`` of its ``N`` DOFs, the
+        structure's first; a vehicle DOF ``i`` of it is ``n_line + i - n_structure`` here.
+        """
+        vs = self.vehicle
+        block, dof = divmod(int(k), vs.n)
+        if dof < vs.n_structure:
+            raise ValueError(f"state index {k} of the vehicle system is not a vehicle DOF")
+        return block * self.n + self.n_line + dof - vs.n_structure
+
+    def _lateral_terms(self):
+        """The wheels' lateral loads and force channels, from the vehicle system's own.
+
+        The vehicle system's contacts are :attr:`contacts` in the same order; its
+        ``g`` vectors (:class:`~ttbis_core.layouts.Contacts`) and its ``<contact>.lateral``
+        probe rows and rail coefficients (:class:`~ttbis_core.layouts.Probes`) are mapped
+        to the coupled numbering.
+        """
+        vs = self.vehicle
+        inputs = vs.kernel_inputs()
+        g = inputs.contacts
+        rows, cols = [], []
+        for c in range(len(self.contacts)):
+            for p in range(g.g_ptr[c], g.g_ptr[c + 1]):
+                rows.append(self._coupled_index(g.g_dof[p]))
+                cols.append(c)
+        self.lateral_loads = sparse.csr_matrix(
+            (np.asarray(g.g_coef, dtype=float), (rows, cols)), shape=(self.n, len(self.contacts))
+        )
+        probes, by_name = inputs.probes, {name: j for j, name in enumerate(vs.channels)}
+        self._lateral_rows = []
+        for c, contact in enumerate(self.contacts):
+            j = by_name.get(contact.name + ".lateral")
+            if j is None:
+                continue
+            if probes.rail[j] != c:
+                raise ValueError(f"the lateral channel of {contact.name} reads another rail")
+            span = slice(probes.ptr[j], probes.ptr[j + 1])
+            row = [
+                (self._coupled_index(k), float(v))
+                for k, v in zip(probes.idx[span], probes.coef[span], strict=True)
+            ]
+            self._lateral_rows.append((row, c, float(probes.rail_coef[j]), vs.outputs[j]))
+
     def contact_vectors(self, t: float) -> sparse.csr_matrix:
         """The contacts' vectors ``a_c`` (columns) where the wheels are at ``t``.
 
@@ -384,16 +451,33 @@ class CoupledSystem:
             One value per contact (zeros for smooth rails).
         """
         prof = self.profile
-        if not prof.on:
+        return self._sampled(t, prof.r, prof.dr) if prof.on else np.zeros(len(self.contacts))
+
+    def lateral_roughness(self, t: float) -> np.ndarray:
+        """The lateral profile ``r_y`` of every wheel's rail under it at ``t`` (m, +y).
+
+        Parameters
+        ----------
+        t : float
+            Time (s).
+
+        Returns
+        -------
+        numpy.ndarray
+            One value per contact (zeros without lateral profiles).
+        """
+        prof = self.profile
+        if not prof.lateral_on:
             return np.zeros(len(self.contacts))
+        return self._sampled(t, prof.lateral, prof.dlateral)
+
+    def _sampled(self, t, r, dr):
+        """The profile ``r`` (slope ``dr``) of every wheel's rail under it at ``t``."""
         from ..kernel import _profile
 
-        x = [c.x0 + self.scenario.speed * t for c in self.contacts]
+        prof, v = self.profile, self.scenario.speed
         return np.array(
-            [
-                _profile(prof.x0, prof.dx, prof.r, prof.dr, c.side, xc)[0]
-                for c, xc in zip(self.contacts, x, strict=True)
-            ]
+            [_profile(prof.x0, prof.dx, r, dr, c.side, c.x0 + v * t)[0] for c in self.contacts]
         )
 
     def flexibility(self, t: float) -> np.ndarray:
@@ -440,9 +524,11 @@ class CoupledSystem:
         return k / soft, p0 / soft
 
     def load(self, t: float) -> np.ndarray:
-        """The load vector at ``t``: ``f0 - sum_c (P0_c - k_c r_c) a_c``.
+        """The load vector at ``t``: ``f0 - sum_c (P0_c - k_c r_c) a_c + sum_c g_c r_y,c``.
 
-        ``k_c`` and ``P0_c`` are the laws of :meth:`contact_laws` (the rail element in series).
+        ``k_c`` and ``P0_c`` are the laws of :meth:`contact_laws` (the rail element in
+        series); ``g_c r_y,c`` is the load of wheel ``c``'s lateral spring anchored at its
+        rail's lateral profile (:attr:`lateral_loads`, :meth:`lateral_roughness`).
 
         Parameters
         ----------
@@ -456,7 +542,8 @@ class CoupledSystem:
         """
         A = self.contact_vectors(t)
         k, p0 = self.contact_laws(t)
-        return self.f0 - A @ (p0 - k * self.roughness(t))
+        lateral = self.lateral_loads @ self.lateral_roughness(t)
+        return self.f0 - A @ (p0 - k * self.roughness(t)) + lateral
 
     def stiffness(self, t: float) -> sparse.csr_matrix:
         """``K + sum_c k_c a_c a_c^T`` with the wheels where they are at ``t``.
@@ -482,12 +569,16 @@ class CoupledSystem:
         sc = self.scenario
         has_profile = sc.irregularity is not None and sc.irregularity.enabled
         if has_profile:
+            irr = sc.irregularity
             end = max(c.x0 for c in self.contacts) + sc.speed * sc.duration + 1.0
+            lateral = irr_mod.has_lateral(irr)
             start, dx, r, dr = irr_mod.sampled(
-                sc.irregularity, min(c.x0 for c in self.contacts) - 1.0, end
+                irr, min(c.x0 for c in self.contacts) - 1.0, end, lateral=lateral
             )
-            flat = np.zeros_like(r)  # the lateral contacts do not move the rails here
-            self.profile = Profile(True, start, dx, r, dr, False, flat, flat)
+            # copies: the same (writable) array type with or without lateral profiles
+            ry, dry = (np.array(r[2:]), np.array(dr[2:])) if lateral else (0 * r, 0 * r)
+            on = bool(np.any(ry)) and self.lateral_loads.nnz > 0
+            self.profile = Profile(True, start, dx, r[:2], dr[:2], on, ry, dry)
         else:
             empty = np.zeros((2, 2))
             self.profile = Profile(False, 0.0, 1.0, empty, empty, False, empty, empty)
@@ -518,8 +609,15 @@ class CoupledSystem:
             if name.split(".")[0] in ACCELERATIONS:
                 rows.append([(3 * n + d, w) for d, w in row])
                 outputs.append(acceleration_of(channel))
+        rail = [-1] * len(rows)
+        rail_coef = [0.0] * len(rows)
+        for row, c, k_rail, channel in self._lateral_rows:  # the wheels' lateral forces
+            rows.append(row)
+            rail.append(c)
+            rail_coef.append(k_rail)
+            outputs.append(channel)
         by_name = {o.name: o for o in vs.outputs}
-        contact = [by_name[c.name] for c in self.contacts]  # vertical: no lateral channels here
+        contact = [by_name[c.name] for c in self.contacts]
         outputs += list(contact)
         outputs += [
             Channel(
@@ -538,8 +636,8 @@ class CoupledSystem:
         ptr = np.cumsum([0] + [len(r) for r in rows]).astype(np.int64)
         idx = np.array([k for r in rows for k, _ in r], dtype=np.int64)
         coef = np.array([v for r in rows for _, v in r], dtype=float)
-        none = np.full(len(rows), -1, dtype=np.int64)  # no channel reads a lateral rail here
-        self.probes = Probes(ptr, idx, coef, none, np.zeros(len(rows)))
+        rails = (np.array(rail, dtype=np.int64), np.array(rail_coef, dtype=float))
+        self.probes = Probes(ptr, idx, coef, *rails)
         self.extras = groups
         self.outputs = tuple(outputs)
         self.channels = [c.name for c in self.outputs]
@@ -679,6 +777,8 @@ class CoupledSystem:
             np.array([d for c in cs for d, _ in c.e], dtype=np.int64),
             np.array([v for c in cs for _, v in c.e], dtype=float),
             *hertz_arrays(self.scenario, self.contacts),
+            np.array([c.side if self.profile.lateral_on else -1 for c in cs], dtype=np.int64),
+            *_compressed_columns(self.lateral_loads),
         )
         return ops, mesh, wheels
 

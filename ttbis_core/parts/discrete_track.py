@@ -14,7 +14,6 @@ from typing import TYPE_CHECKING
 
 from ..drawing import ground_side, rails_front, rails_side, track_levels
 from ..errors import ParameterError
-from ..irregularity import has_lateral
 from ..params import Track
 from ..registry import Part, kind_of, part_of, register
 from ..vehicles import SIDES
@@ -98,10 +97,13 @@ class DiscreteTrackPart(Part):
         ParameterError
             For a vehicle that is not a 3-D train or a load train, a bridge
             that is not ``two-beams``,
-            ``with_track = false``, a method other than ``newmark``, the creep contact
-            (implemented for the paper's track only) or an irregularity with lateral
-            profiles (the discrete track's rails move vertically only). The non-linear
-            Hertz contact with lift-off runs here (:mod:`ttbis_core.coupled.hertz`).
+            ``with_track = false``, a method other than ``newmark`` or the creep contact
+            (its yaw coupling makes the vehicle's matrices non-symmetric, and the banded
+            Cholesky and the wheels' positive definite system do not apply). The non-linear
+            Hertz contact with lift-off runs here (:mod:`ttbis_core.coupled.hertz`), and so
+            do the standard spectra and measured profiles with lateral rail profiles: the
+            rails are laterally rigid, each wheel's lateral spring anchored at its rail's
+            lateral profile (:mod:`ttbis_core.coupled.system`).
         """
         vehicle, bridge = kind_of(scenario.vehicle), kind_of(scenario.bridge)
         if not part_of(scenario.vehicle).is_3d and vehicle not in AXLE_VEHICLES:
@@ -129,15 +131,10 @@ class DiscreteTrackPart(Part):
         if lateral != "spring":
             raise ParameterError(
                 f"contact.lateral = {lateral!r} with track.model = 'discrete': not implemented "
-                "on the discrete track (its rails have no lateral motion); use "
-                "contact.lateral = 'spring', or track.model = 'paper'"
-            )
-        irr = scenario.irregularity
-        if irr is not None and irr.enabled and has_lateral(irr):
-            raise ParameterError(
-                f"irregularity.spectrum = {irr.spectrum!r} has lateral rail profiles, which the "
-                "discrete track does not apply (its rails move vertically only); use "
-                "spectrum = 'paper', or track.model = 'paper' for the lateral profiles"
+                "on the discrete track (the creep forces' yaw coupling makes the vehicle's "
+                "matrices non-symmetric, and its banded Cholesky and the wheels' positive "
+                "definite system do not apply); use contact.lateral = 'spring', or "
+                "track.model = 'paper'"
             )
 
     def line_spec(self, scenario: Scenario, **changes: object) -> LineSpec:
