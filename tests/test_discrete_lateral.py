@@ -4,14 +4,14 @@ Each wheel's lateral spring (``contact.lateral = "spring"``) is anchored at its 
 profile ``r_y(x_c)``: a load ``g_c r_y`` on the vehicle, as in the paper model's kernel. What
 is shown (measured on this machine, the numbers in each test):
 
-* a shift of the whole track by ``d`` shifts the standing car by ``d`` and loads no wheel; on
-  a random profile the crawling car stays at its static state (accelerations 0 to rounding):
-  the static solution at ``t = 0`` holds the lateral profile, nothing jumps;
+* a shift of the whole track by ``d`` shifts the standing car by ``d`` and loads no wheel
+  (1e-11 of ``d``); on lateral profiles the crawling car starts in its static state: the
+  static solution at ``t = 0`` holds the lateral profile, nothing jumps;
 * Newton's law on the outputs: the wheels' lateral forces sum to the vehicle's lateral inertia
-  force at every step (1.6e-10 of its peak, fra-5);
+  force at every step (4e-11 of its peak, fra-5);
 * with a very stiff line the car body's sway, roll and yaw and the wheels' lateral forces are
   those of the same car on rigid rails integrated by the paper model's RK4 (2e-5 and 3e-4 of
-  their peaks); on the reference track the vertical flexibility changes the roll;
+  their peaks); on the reference track the vertical flexibility changes the roll (8 %);
 * lateral profiles alone leave bounce, pitch and each wheelset's total vertical contact force
   at their smooth-rail values, and mirroring them mirrors sway, roll and yaw;
 * a standard spectrum runs at the defaults, its car-body lateral acceleration converged.
@@ -99,7 +99,7 @@ def test_a_shifted_track_shifts_the_standing_car_and_loads_no_wheel(tmp_path):
 
     The car stands on the bridge, whose right and left girders differ (their EI by 7 %): it
     rolls there, and its wheels' lateral springs carry a little; a shift of the track adds a
-    rigid translation ``d`` of every body and nothing else (measured 1e-13 of ``d``).
+    rigid translation ``d`` of every body and nothing else (measured 1.1e-11 of ``d``).
     """
     d = 2e-3
     shift = _profile_file(tmp_path / "shift.csv", lambda x: d + 0 * x, lambda x: d + 0 * x)
@@ -149,14 +149,19 @@ def test_the_start_is_in_equilibrium_with_a_lateral_profile(tmp_path):
     assert beyond[0.01] / beyond[0.001] == pytest.approx(10.0, rel=0.05)
 
 
-def test_the_wheels_lateral_forces_are_the_vehicles_lateral_inertia_force():
+@pytest.mark.parametrize("law", ["linear", "hertz"])
+def test_the_wheels_lateral_forces_are_the_vehicles_lateral_inertia_force(law):
     """Newton's law on the outputs: ``sum_c Y_c = sum_b m_b y_b''`` at every stored step.
 
     The lateral springs are the only lateral forces on the vehicle from outside (the geometric
-    stiffness of the preloads acts within it); measured 1.6e-10 of the peak with fra-5.
+    stiffness of the preloads acts within it); measured 4.4e-11 of the peak (2.0e5 N), fra-5;
+    4.0e-11 with the Hertz contact, whose wheels lift off on this profile (the lateral
+    springs hold them all the same).
     """
-    sc = tt.load_case("discrete", SPECTRUM)
-    frame = _frame({**COARSE, **SPECTRUM, "duration": 0.5})
+    contact = {"contact.model": "hertz", "contact.stiffness": 0.0} if law == "hertz" else {}
+    overrides = {**COARSE, **SPECTRUM, **contact, "duration": 0.5}
+    sc = tt.load_case("discrete", overrides)
+    frame = _frame(overrides)
     inertia = sum(m * frame[f"{b}.sway.acc"] for b, m in _masses(sc).items())
     forces = frame[LATERAL].sum(axis=1)
     assert _peak(inertia) > 1e5  # the profile excites the car: peak about 2e5 N
@@ -198,14 +203,17 @@ def test_on_a_very_stiff_line_the_car_moves_laterally_as_on_rigid_rails():
     fractions of the rigid run's peaks:
 
     * very stiff line (:data:`VERY_STIFF`): sway, roll, yaw 1.7e-5, 1.9e-5, 0.9e-5; their
-      accelerations 1.7e-4, 3.3e-4, 0.8e-4; lateral forces at most 2.0e-4. At layers and
-      girders x 100 only they are 100 to 400 times larger (sway 5.3e-3, sway acceleration
-      7.1e-2): what is left is the line's vertical flexibility, which moves the wheels' roll
-      through the right and left vertical contact forces, not the integrators (halving both
-      steps changes the differences by less than 2 %);
-    * the reference track: sway 0.11, roll 0.083, yaw 0.023, sway acceleration 0.022,
-      lateral force 0.012 (the girders' and the track's vertical deflection, rail by rail,
-      change the roll the vertical profiles excite and soften the wheelsets' roll).
+      accelerations 1.7e-4, 3.3e-4, 0.8e-4; lateral forces at most 2.6e-4 (the tolerances
+      are 1e-4 and 1e-3). With layers and girders x 100 they are 100 to 400 times larger
+      (sway 5.3e-3, sway acceleration 7.1e-2): what is left is the line's vertical
+      flexibility, which moves the wheels' roll through the right and left vertical contact
+      forces, not the integrators (halving both steps changes the differences by less than
+      2 %);
+    * the reference track: sway 0.11, roll 0.083, yaw 0.026, their accelerations 0.052,
+      0.13, 0.045, lateral forces up to 0.21. With equal girders (the reference's differ by
+      7 % in EI, which rolls the car as it crosses) sway 0.038, roll 0.028, the lateral
+      forces unchanged: the wheelsets roll on the vertically flexible track, which moves
+      their contact points laterally.
     """
     reference = _rigid_frame(RIGID_RUN)
     stiff = _frame({**RIGID_RUN, **VERY_STIFF}, x_start=0.0)
@@ -224,10 +232,11 @@ def test_lateral_profiles_alone_leave_the_vertical_channels_and_mirror(tmp_path)
     With equal girders the car and the line are symmetric about the track's centre plane
     (the reference bridge's girders differ), so a lateral excitation moves them
     antisymmetrically: bounce and pitch of every body and the sum of each wheelset's right
-    and left contact forces stay at their smooth-rail values (to 1e-9 of the static wheel
-    load); the right-minus-left forces do change (the wheelsets' roll). Mirroring the track
-    (the right rail's profile becomes the left's, with y reversed) reverses sway, roll and
-    yaw and swaps the wheels (to 1e-9 of the peaks).
+    and left contact forces stay at their smooth-rail values (measured 2e-14 m, 5e-12 of the
+    static wheel load); the right-minus-left forces do change (up to 0.49 of the wheel load:
+    the lateral forces act at the rail head, below the axle). Mirroring the track (the right
+    rail's profile becomes the left's, with y reversed) reverses sway, roll and yaw and swaps
+    the wheels (measured 3.5e-11 of the peaks).
     """
     right, left = RIGHT, LEFT
     # the right and left girders made equal: the line as symmetric as the car
