@@ -43,9 +43,9 @@ LATERAL = [f"contact0.{a}.{s}.lateral" for a in AXLES for s in ("right", "left")
 
 def _frame(overrides, x_start=None):
     """The history of a run of the case ``discrete`` (its first axle at ``x_start``)."""
-    sc = tt.load_case("discrete", overrides)
     with warnings.catch_warnings():
-        warnings.simplefilter("ignore")
+        warnings.simplefilter("ignore")  # the very stiff line's unusual values
+        sc = tt.load_case("discrete", overrides)
         system = CoupledSystem(sc, x_start=x_start)
         _, (Y, *_), _ = integrate(sc, system=system)
     return pd.DataFrame(Y, columns=system.channels)
@@ -67,6 +67,11 @@ def _profile_file(path, lateral_right, lateral_left, x=None):
     }
     pd.DataFrame(table).to_csv(path, index=False)
     return {"irregularity.spectrum": "measured", "irregularity.measured_file": str(path)}
+
+
+def _flat(path):
+    """Smooth rails as a measured profile: the lateral force channels come with it."""
+    return _profile_file(path / "flat.csv", lambda x: 0 * x, lambda x: 0 * x)
 
 
 def _sines(amplitudes, wavelengths, phase):
@@ -106,7 +111,7 @@ def test_a_shifted_track_shifts_the_standing_car_and_loads_no_wheel(tmp_path):
     # crawling, every axle past the fade-in (5 m): the static state at every step
     crawl = {**COARSE, "speed": 0.01, "duration": 0.04}
     frame = _frame({**crawl, **shift}, x_start=30.0)
-    plain = _frame({**crawl, "irregularity": False}, x_start=30.0)
+    plain = _frame({**crawl, **_flat(tmp_path)}, x_start=30.0)
     k = tt.load_case("discrete").contact.lateral_stiffness
     for body in BODIES:
         sway = f"{body}.sway"
@@ -138,7 +143,7 @@ def test_the_start_is_in_equilibrium_with_a_lateral_profile(tmp_path):
     for speed in (0.01, 0.001):
         crawl = {**COARSE, "speed": speed, "duration": 0.04}
         frame = _frame({**crawl, **profile}, x_start=30.0)
-        plain = _frame({**crawl, "irregularity": False}, x_start=30.0)
+        plain = _frame({**crawl, **_flat(tmp_path)}, x_start=30.0)
         forces = frame[LATERAL] - plain[LATERAL]
         assert _peak(forces) > 1e3  # the profile loads the wheels
         assert _peak(frame["car0.sway"] - plain["car0.sway"]) > 1e-4  # and moves the car
@@ -184,7 +189,9 @@ COMPARED_FAST = ["car0.sway.acc", "car0.roll.acc", "car0.yaw.acc", *LATERAL]
 
 def _rigid_frame(overrides):
     """The same car on rigid rails (no segment) by the paper model's RK4, from x = 0."""
-    sc = tt.load_case("discrete", overrides)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")  # the very stiff line's unusual values
+        sc = tt.load_case("discrete", overrides)
     system = tt.assemble(replace(rigid_variant(sc), irregularity=sc.irregularity, dt=sc.dt))
     rigid = system.with_segments([[] for _ in system.contacts])
     Y, *_ = simulate_module.integrate(rigid)

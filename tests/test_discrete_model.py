@@ -88,13 +88,10 @@ def test_outputs_are_declared_with_the_paper_model_names():
     paper = tt.assemble(tt.load_case("paper")).channels
     shared = [c for c in paper if not c.startswith(("rail.", "sleeper."))]
     shared = [c for c in shared if not (c.startswith("bridge.") and c.endswith(".acc"))]
-    # the wheels' lateral forces too (tests/test_discrete_lateral.py: they mean the same)
+    # the wheels' lateral forces come with lateral rail profiles only (below)
     lateral = [c for c in shared if c.endswith(".lateral")]
-    assert set(shared) <= names and len(lateral) == 8 and set(lateral) <= names
-    assert (
-        result.output(lateral[0])
-        == tt.assemble(tt.load_case("paper")).outputs[paper.index(lateral[0])]
-    )
+    shared = [c for c in shared if c not in lateral]
+    assert set(shared) <= names and not set(lateral) & names
     for side in ("right", "left"):
         assert {f"rail.{side}.mid", f"sleeper.{side}.mid", f"ballast.{side}.max"} <= names
         assert {f"bridge.{side}.span1.mid", f"bridge.{side}.span2.mid.acc"} <= names
@@ -192,6 +189,10 @@ def test_a_spectrum_with_lateral_rail_profiles_runs_on_the_discrete_track():
     frame = result.frame
     assert result.scenario.irregularity.spectrum == "german-high"
     assert frame["car0.sway"].abs().max() > 0 and frame["contact0.1.right.lateral"].abs().max() > 0
+    # with them the wheels' lateral forces, declared as the paper model declares them
+    paper = tt.assemble(tt.load_case("paper"))
+    lateral = [c for c in paper.outputs if c.name.endswith(".lateral")]
+    assert len(lateral) == 8 and all(result.output(c.name) == c for c in lateral)
 
 
 def test_a_sweep_leaves_discrete_runs_to_size_themselves(monkeypatch):
