@@ -5,6 +5,8 @@
 the whole run; :func:`integrate` runs the compiled Newmark loop of
 :mod:`ttbis_core.coupled.stepper` (the line's matrix factored once, the moving wheels as a
 low-rank update). :func:`ttbis_core.simulate` calls it when ``track.model = "discrete"``.
+The rails' vertical profiles act on the flexible rails; their lateral profiles (standard
+spectra, measured profiles) on laterally rigid rails, through each wheel's lateral spring.
 """
 
 from __future__ import annotations

@@ -3,9 +3,11 @@
 Each rail is a beam of finite elements from the start of the approach to the end of the exit
 track, on a pad at every sleeper; sleepers and ballast are masses on springs; off the bridge
 the ballast rests on the subgrade, on the bridge on the girders, which may be several spans
-(see :mod:`ttbis_core.line`). The wheels ride the rails for the whole run, and the coupled
-vehicle and line are integrated by :mod:`ttbis_core.coupled`. This part checks that the
-scenario fits, turns the parameters into the line's specification and draws the line.
+(see :mod:`ttbis_core.line`). The rails are laterally rigid: their lateral profiles move
+the anchors of the wheels' lateral springs. The wheels ride the rails for the whole run, and
+the coupled vehicle and line are integrated by :mod:`ttbis_core.coupled`. This part checks
+that the scenario fits, turns the parameters into the line's specification and draws the
+line.
 """
 
 from __future__ import annotations
