@@ -27,6 +27,7 @@ from test_discrete_reference import OVERRIDES
 import ttbis_core as tt
 from ttbis_core.errors import AccuracyWarning
 from ttbis_core.line import LineSpec, build_line
+from ttbis_core.model import WHEEL_LOADS
 from ttbis_core.reference_coupled import passage
 
 HERTZ = {"contact.model": "hertz", "contact.stiffness": 0.0}
@@ -48,7 +49,7 @@ def _run(overrides, case="discrete"):
 
 
 def _contacts(result):
-    return [c for c in result.peaks().index if c.startswith("contact")]
+    return list(result.peaks().filter(regex=WHEEL_LOADS).index)
 
 
 def _weld_height(x):

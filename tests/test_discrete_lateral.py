@@ -70,7 +70,7 @@ def _profile_file(path, lateral_right, lateral_left, x=None):
 
 
 def _flat(path):
-    """Smooth rails as a measured profile: the lateral force channels come with it."""
+    """Smooth rails as a measured profile: the lateral profiles sampled, all zero."""
     return _profile_file(path / "flat.csv", lambda x: 0 * x, lambda x: 0 * x)
 
 

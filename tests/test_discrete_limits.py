@@ -24,6 +24,7 @@ import pytest
 import ttbis_core as tt
 from ttbis_core import coupled
 from ttbis_core.coupled import CoupledSystem
+from ttbis_core.model import WHEEL_LOADS
 
 RUN = {"irregularity": False, "duration": 0.9, "dt": 1e-4, "output_every": 10}
 UNDAMPED = {"bridge.damping": 0.0, "track.rail.damping": 0.0}
@@ -85,7 +86,7 @@ def test_the_paper_track_layers_agree_on_car_body_and_girders_as_far_as_the_loca
 
 def test_the_contact_forces_stay_compressive_where_the_paper_model_goes_tensile(ttbis):
     discrete, paper = ttbis
-    low_ours = discrete.minima().filter(regex=r"^contact").min()
-    low_theirs = paper.minima().filter(regex=r"^contact").min()
+    low_ours = discrete.minima().filter(regex=WHEEL_LOADS).min()
+    low_theirs = paper.minima().filter(regex=WHEEL_LOADS).min()
     assert low_theirs < -1e5 and low_ours > 4e4  # measured -169 kN and +54.7 kN
     assert discrete.info["contact_loss"] is None

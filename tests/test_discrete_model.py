@@ -11,6 +11,7 @@ import pytest
 import ttbis_core as tt
 from ttbis_core.coupled import START_MARGIN, CoupledSystem
 from ttbis_core.errors import ParameterError
+from ttbis_core.model import WHEEL_LOADS
 from ttbis_core.params import MovingForce
 from ttbis_core.parts.discrete_track import transition_table
 from ttbis_core.registry import kinds, model_part
@@ -73,7 +74,7 @@ def test_the_train_starts_on_the_approach_in_static_equilibrium():
     assert result.info["x_start"] == pytest.approx(x0) and x0 < 0
     assert frame["position"].iloc[0] == pytest.approx(x0)
     assert frame["position"].iloc[-1] == pytest.approx(x0 + 0.01 * 0.1)
-    forces = frame.filter(regex=r"^contact")
+    forces = frame.filter(regex=WHEEL_LOADS)
     weight = sum(c.preload for c in tt.assemble(tt.load_case("paper")).contacts)
     assert forces.iloc[0].sum() == pytest.approx(weight, rel=1e-12)  # the train's weight
     assert (forces - forces.iloc[0]).abs().max().max() < 1e-5 * forces.iloc[0].min()
@@ -88,10 +89,9 @@ def test_outputs_are_declared_with_the_paper_model_names():
     paper = tt.assemble(tt.load_case("paper")).channels
     shared = [c for c in paper if not c.startswith(("rail.", "sleeper."))]
     shared = [c for c in shared if not (c.startswith("bridge.") and c.endswith(".acc"))]
-    # the wheels' lateral forces come with lateral rail profiles only (below)
-    lateral = [c for c in shared if c.endswith(".lateral")]
-    shared = [c for c in shared if c not in lateral]
-    assert set(shared) <= names and not set(lateral) & names
+    # the wheels' lateral forces too, on smooth rails as with lateral profiles (below)
+    assert any(c.endswith(".lateral") for c in shared)
+    assert set(shared) <= names
     for side in ("right", "left"):
         assert {f"rail.{side}.mid", f"sleeper.{side}.mid", f"ballast.{side}.max"} <= names
         assert {f"bridge.{side}.span1.mid", f"bridge.{side}.span2.mid.acc"} <= names

@@ -34,6 +34,7 @@ import numpy as np
 import pytest
 
 import ttbis_core as tt
+from ttbis_core.model import WHEEL_LOADS
 
 TOLERANCE = 0.005  # of each channel's peak
 SHORT = {"duration": 0.5}  # the convergence runs: approach, bridge entrance, half the span
@@ -55,7 +56,7 @@ def test_no_contact_force_goes_tensile_at_300_kmh():
     result = _run({})
     sc = result.scenario
     assert sc.speed == pytest.approx(300 / 3.6) and sc.irregularity.enabled
-    low = result.minima().filter(regex=r"^contact")
+    low = result.minima().filter(regex=WHEEL_LOADS)
     assert low.min() > 0.05 * 62e3  # measured 6.9 kN: the irregularity unloads, never lifts
     assert result.info["contact_loss"] is None
     # the whole run on the line: the first axle ends short of the exit track's end

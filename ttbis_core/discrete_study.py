@@ -12,6 +12,7 @@ from collections.abc import Iterable, Mapping
 import pandas as pd
 
 from .cases import load_case, with_overrides
+from .model import WHEEL_LOADS
 from .simulate import Result, simulate
 
 #: the channels the comparisons report: car body, girders, a contact force, the ballast
@@ -111,7 +112,7 @@ def speed_sweep(
         paper = load_case("paper", {"speed": v, "duration": travel / v})
         for model, sc in (("paper", paper), ("discrete", discrete)):
             result = _quiet(sc, history=False)
-            runs[(model, "contact minimum")] = result.minima().filter(regex=r"^contact").min()
+            runs[(model, "contact minimum")] = result.minima().filter(regex=WHEEL_LOADS).min()
             for ch in channels:
                 runs[(model, ch)] = result.peaks().get(ch, float("nan"))
         rows[float(v)] = runs
@@ -170,7 +171,7 @@ def contact_table(runs: Mapping[str, Result]) -> pd.DataFrame:
     """
     rows = {}
     for label, result in runs.items():
-        contacts = result.peaks().filter(regex=r"^contact").index
+        contacts = result.peaks().filter(regex=WHEEL_LOADS).index
         losses = result.info["contact_losses"]
         rows[label] = {
             "largest (kN)": result.peaks()[contacts].max() / 1e3,

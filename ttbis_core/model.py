@@ -221,6 +221,11 @@ def midspan_output(name: str, beam: str) -> Channel:
     return Channel(name, "m", label, "displacement")
 
 
+#: the vertical wheel-rail (or load-beam) contact force channels, not the wheels'
+#: ``<contact>.lateral`` forces: ``result.peaks().filter(regex=WHEEL_LOADS)``
+WHEEL_LOADS = r"^contact[\w.]*\.(right|left)$"
+
+
 def contact_output(index: int, contact) -> Channel:
     """The declaration of a wheel-rail (or load-beam) contact force channel.
 

@@ -20,11 +20,9 @@ wheel, the paper model's ``g`` (:class:`ttbis_core.layouts.Contacts`). The verti
 profiles act on the flexible rails.
 
 **Lateral channels.** The wheels' lateral forces (``<contact>.lateral``, the paper model's
-channels, the same rows) are reported when the irregularity has lateral profiles (a standard
-spectrum or a measured profile, :func:`ttbis_core.irregularity.has_lateral`). On smooth rails
-or the paper's Eq. 14 they are left out, as before the lateral profiles ran here: the
-studies and tests that take every ``contact*`` channel for a vertical contact force
-(``filter(regex="^contact")``) would otherwise read them as wheel loads.
+channels, the same rows) are reported on every run, as the paper model does: even on smooth
+rails the two girders' different EI roll the car and load the lateral springs. The vertical
+contact forces alone are ``filter(regex=ttbis_core.model.WHEEL_LOADS)``.
 """
 
 from __future__ import annotations
@@ -288,9 +286,8 @@ class CoupledSystem:
         Their names.
     probes : ttbis_core.layouts.Probes
         The linear channels as sparse rows over ``[y, y', y', y'']``; a wheel's lateral
-        force (``<contact>.lateral``, as in the paper model, reported with lateral profiles
-        only, see the module's docstring) adds ``rail_coef`` times its rail's
-        lateral profile.
+        force (``<contact>.lateral``, as in the paper model) adds ``rail_coef`` times its
+        rail's lateral profile.
     extras : Extras
         The rows of the group-maximum channels (the most loaded sleeper).
     setup_times : dict
@@ -402,9 +399,6 @@ class CoupledSystem:
         )
         probes, by_name = inputs.probes, {name: j for j, name in enumerate(vs.channels)}
         self._lateral_rows = []
-        irr = self.scenario.irregularity
-        if irr is None or not irr.enabled or not irr_mod.has_lateral(irr):
-            return  # the channels come with lateral profiles (see the module docstring)
         for c, contact in enumerate(self.contacts):
             j = by_name.get(contact.name + ".lateral")
             if j is None:
