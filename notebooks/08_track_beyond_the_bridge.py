@@ -77,6 +77,24 @@ discrete_plot.histories_plot(laws, ["contact0.2.left", "wheelset0.2.bounce"])
 # brief and the landings mild. Faster it grows (100 m/s: 28 losses, 117 ms in the air).
 
 # %% [markdown]
+# ## Lateral rail profiles: a standard spectrum on both tracks
+#
+# The discrete track's rails do not move laterally; each wheel's lateral spring is anchored
+# at its rail's lateral profile. The paper's rails bend laterally in their modes. Both with
+# the lateral and vertical profiles of the `german-low` spectrum (seed 1; the numbers depend
+# on it).
+
+# %%
+lateral = discrete_study.track_models({"irregularity.spectrum": "german-low"})
+discrete_study.lateral_table(lateral).round(3)
+
+# %% [markdown]
+# **Reading.** The car body moves laterally alike on both tracks (sway acceleration within
+# 2 %, roll 7 %). The wheels' lateral forces agree within 5 % while every wheel is on the
+# span; over the whole run the paper's are larger (42 against 30 kN), as its wheels leave the
+# bridge onto the rigid exit, where its vertical forces jump.
+
+# %% [markdown]
 # ## What we learned
 #
 # * For the car body and the girders the paper's track model is adequate: local track
@@ -90,5 +108,8 @@ discrete_plot.histories_plot(laws, ["contact0.2.left", "wheelset0.2.bounce"])
 #   resonance and unload them until they lift (the linear spring pulls to -28 kN at 90 m/s,
 #   -62 kN at 100 m/s); the Hertz law with lift-off represents it (7 losses, 24 ms in the air
 #   at 90 m/s).
-# * The ballast force under the most loaded sleeper (42 kN at 300 km/h, 57 kN at 360 km/h) is
+# * The standard track spectra run on the discrete track too (laterally rigid rails): the car
+  body's lateral response is the paper model's within a few per cent, and so are the wheels'
+  lateral forces on the span; only the bridge ends differ.
+* The ballast force under the most loaded sleeper (42 kN at 300 km/h, 57 kN at 360 km/h) is
 #   a result of its own, which the paper's smeared layers cannot give.

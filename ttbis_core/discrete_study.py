@@ -13,6 +13,7 @@ import pandas as pd
 
 from .cases import load_case, with_overrides
 from .model import WHEEL_LOADS
+from .registry import part_of
 from .simulate import Result, simulate
 
 #: the channels the comparisons report: car body, girders, a contact force, the ballast
@@ -24,6 +25,8 @@ CHANNELS = (
     "contact0.1.right",
     "ballast.right.max",
 )
+#: the car body's lateral channels the lateral comparison reports
+LATERAL_CHANNELS = ("car0.sway.acc", "car0.roll.acc", "car0.yaw.acc")
 #: a coarser step and mesh for speed sweeps (every channel within 0.62 % of its peak of the
 #: default's, measured on the case discrete over its first 0.5 s)
 SWEEP = {"dt": 2e-4, "track.elements_per_spacing": 1, "output_every": 5}
@@ -77,6 +80,40 @@ def peak_table(runs: Mapping[str, Result], channels: Iterable[str] = CHANNELS) -
         low = result.minima().reindex(channels)
         data[model] = pd.concat({"peak": peak, "minimum": low}).swaplevel().sort_index()
     table = pd.DataFrame(data).reindex(pd.MultiIndex.from_product([channels, ["peak", "minimum"]]))
+    if {"paper", "discrete"} <= set(table.columns):
+        table["discrete / paper"] = table["discrete"] / table["paper"]
+    return table
+
+
+def lateral_table(runs: Mapping[str, Result]) -> pd.DataFrame:
+    """The lateral response per track model: car body, and the wheels' lateral forces.
+
+    Parameters
+    ----------
+    runs : mapping
+        ``{model: Result}`` (see :func:`track_models`) with lateral rail profiles.
+
+    Returns
+    -------
+    pandas.DataFrame
+        One column per model (and ``discrete / paper``); rows the peaks of
+        :data:`LATERAL_CHANNELS` (m/s^2, rad/s^2), the largest lateral force of any wheel
+        over the run (kN) and while every wheel is on the span (kN): the paper's track
+        ends at the abutments, where its vertical forces jump.
+    """
+    rows = {}
+    for model, result in runs.items():
+        sc, frame = result.scenario, result.frame
+        x = frame["position"] if "position" in frame else sc.speed * frame.index.to_series()
+        length = part_of(sc.vehicle).length_on(sc.vehicle, sc.bridge)
+        on_span = ((x >= length) & (x <= sc.bridge.length)).to_numpy()
+        lateral = frame.filter(regex=r"\.lateral$").abs()
+        rows[model] = {
+            **result.peaks().reindex(list(LATERAL_CHANNELS)).to_dict(),
+            "largest wheel lateral force (kN)": lateral.max().max() / 1e3,
+            "the same, every wheel on the span (kN)": lateral[on_span].max().max() / 1e3,
+        }
+    table = pd.DataFrame(rows)
     if {"paper", "discrete"} <= set(table.columns):
         table["discrete / paper"] = table["discrete"] / table["paper"]
     return table

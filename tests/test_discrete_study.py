@@ -1,0 +1,47 @@
+"""The discrete-track studies' tables (:mod:`ttbis_core.discrete_study`), on their own numbers.
+
+The lateral comparison: both tracks carry the same car over the same lateral rail profiles
+(``german-low``, seed 1); the paper's rails bend laterally in their modes, the discrete
+track's do not move laterally. Measured (discrete / paper): car body sway, roll and yaw
+accelerations 0.984 / 1.072 / 0.979; the largest lateral wheel force over the run 0.72
+(the paper's, 41.9 kN, comes as the wheels leave the bridge onto its rigid exit); with every
+wheel on the span 0.95 (30.0 against 31.5 kN).
+"""
+
+import numpy as np
+import pytest
+
+from ttbis_core import discrete_study
+
+
+@pytest.fixture(scope="module")
+def lateral():
+    runs = discrete_study.track_models({"irregularity.spectrum": "german-low", "duration": 1.0})
+    return runs, discrete_study.lateral_table(runs)
+
+
+def test_the_car_body_moves_laterally_alike_on_both_tracks(lateral):
+    _, table = lateral
+    ratio = table["discrete / paper"]
+    for channel in discrete_study.LATERAL_CHANNELS:
+        assert ratio[channel] == pytest.approx(1.0, abs=0.1)  # measured within 7.2 %
+    assert ratio["car0.sway.acc"] == pytest.approx(1.0, abs=0.03)  # measured -1.6 %
+
+
+def test_on_the_span_the_wheels_lateral_forces_agree(lateral):
+    runs, table = lateral
+    on_span = table.loc["the same, every wheel on the span (kN)"]
+    overall = table.loc["largest wheel lateral force (kN)"]
+    assert (on_span[["paper", "discrete"]] <= overall[["paper", "discrete"]]).all()
+    assert on_span["discrete / paper"] == pytest.approx(1.0, abs=0.08)  # measured -4.8 %
+    # the window is where every wheel is on the span: the discrete run's first axle
+    # position, the paper's speed times time
+    discrete = runs["discrete"]
+    lateral_forces = discrete.frame.filter(regex=r"\.lateral$").abs()
+    x = discrete.frame["position"]
+    length = 2 * (discrete.scenario.vehicle.car.bogie_semi_spacing)
+    length += 2 * discrete.scenario.vehicle.car.axle_semi_spacing
+    window = (x >= length) & (x <= discrete.scenario.bridge.length)
+    expected = lateral_forces[window.to_numpy()].max().max() / 1e3
+    assert on_span["discrete"] == pytest.approx(expected, rel=1e-12)
+    assert np.isfinite(table.to_numpy()).all()
