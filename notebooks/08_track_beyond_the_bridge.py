@@ -109,7 +109,7 @@ discrete_study.lateral_table(lateral).round(3)
 #   -62 kN at 100 m/s); the Hertz law with lift-off represents it (7 losses, 24 ms in the air
 #   at 90 m/s).
 # * The standard track spectra run on the discrete track too (laterally rigid rails): the car
-  body's lateral response is the paper model's within a few per cent, and so are the wheels'
-  lateral forces on the span; only the bridge ends differ.
-* The ballast force under the most loaded sleeper (42 kN at 300 km/h, 57 kN at 360 km/h) is
+#   body's lateral response is the paper model's within a few per cent, and so are the wheels'
+#   lateral forces on the span; only the bridge ends differ.
+# * The ballast force under the most loaded sleeper (42 kN at 300 km/h, 57 kN at 360 km/h) is
 #   a result of its own, which the paper's smeared layers cannot give.
