@@ -305,6 +305,9 @@ def test_a_standard_spectrum_runs_at_the_defaults_and_converges():
             assert change < 0.005, (name, channel, change)
 
 
-def test_the_creep_contact_stays_refused_and_says_why():
-    with pytest.raises(tt.ParameterError, match="non-symmetric"):
-        tt.load_case("discrete", {**SPECTRUM, "contact.lateral": "creep"})
+def test_the_creep_contact_runs_on_the_laterally_rigid_rails():
+    """Refused before (its yaw coupling makes the vehicle's matrices non-symmetric): the
+    step takes the LU path now (tests/test_discrete_creep.py shows what it computes)."""
+    system = CoupledSystem(tt.load_case("discrete", {**SPECTRUM, "contact.lateral": "creep"}))
+    assert not system.symmetric and system.profile.lateral_on
+    assert not system.operators(1e-4)[0].symmetric

@@ -168,16 +168,12 @@ def test_continuous_girders_deflect_less_than_simply_supported_spans():
         assert 0 < continuous[name] < 0.8 * simple[name]
 
 
-@pytest.mark.parametrize(
-    ("overrides", "message"),
-    [
-        ({"contact.lateral": "creep"}, "contact.lateral = 'creep'"),
-    ],
-)
-def test_what_the_discrete_track_does_not_model_is_refused(overrides, message):
-    # (the Hertz contact, refused here before, runs now: tests/test_discrete_hertz.py)
-    with pytest.raises(tt.ParameterError, match=message):
-        tt.simulate(tt.load_case("discrete", {"duration": 0.01, **overrides}))
+@pytest.mark.parametrize("overrides", [{"contact.lateral": "creep"}])
+def test_what_the_discrete_track_did_not_model_runs_now(overrides):
+    # (the Hertz contact, refused here before, runs now: tests/test_discrete_hertz.py; so
+    # does the creep contact, refused before: tests/test_discrete_creep.py)
+    result = tt.simulate(tt.load_case("discrete", {"duration": 0.01, **overrides}))
+    assert np.all(np.isfinite(result.peaks())) and result.peaks()["contact0.1.right"] > 0
 
 
 def test_a_spectrum_with_lateral_rail_profiles_runs_on_the_discrete_track():

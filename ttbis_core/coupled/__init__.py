@@ -12,12 +12,13 @@ spectra, measured profiles) on laterally rigid rails, through each wheel's later
 from __future__ import annotations
 
 import math
+import warnings
 from typing import TYPE_CHECKING
 
 import numpy as np
 
 from ..cache import ResultCache
-from ..errors import DivergenceError
+from ..errors import DivergenceError, HuntingWarning
 from ..limits import MEMORY_SHARE, TooLargeError, available_memory, budget
 from ..registry import model_part
 from . import hertz as hertz_mod
@@ -151,8 +152,13 @@ def integrate(
     tuple
         ``(system, (Y, peak, peak_time, (minimum, minimum_time), steps, every), info)``:
         the system, the outputs as :func:`ttbis_core.simulate.integrate` returns them, and
-        ``info`` (``dofs``, ``estimated_seconds``, ``window``, ``columns`` solved, ``x_start``,
-        ``t_leave``).
+        ``info`` (``growth_rate``: :attr:`CoupledSystem.growth_rate`, ``dofs``,
+        ``estimated_seconds``, ``window``, ``columns`` solved, ``x_start``, ``t_leave``).
+
+    Warns
+    -----
+    HuntingWarning
+        With the creep forces above the linear critical speed (a lateral mode grows).
 
     Raises
     ------
@@ -200,7 +206,19 @@ def integrate(
             f"the run diverged at t = {step * sc.dt:.6g} s: {', '.join(bad[:5])} "
             "became NaN or infinite; check the parameters"
         )
+    growth = system.growth_rate
+    if growth:
+        warnings.warn(
+            f"a mode grows (Re lambda = {growth:.3g} 1/s): speed {sc.speed:.4g} m/s is above "
+            "the linear critical speed of the creep model (ttbis_core.stability."
+            "critical_speed; the rails are laterally rigid, so it is the car's on rigid "
+            "rails); its lateral motion grows without bound, as the model has no creep "
+            "saturation and no flange contact",
+            HuntingWarning,
+            stacklevel=3,
+        )
     info = {
+        "growth_rate": growth,
         "dofs": system.n,
         "window": int(mesh.window),
         "columns": int(columns),

@@ -1,4 +1,4 @@
-"""Banded symmetric positive definite matrices: storage, Cholesky factor and solve (compiled).
+"""Banded matrices: storage, Cholesky factor and solve, and LU for non-symmetric ones (compiled).
 
 A symmetric matrix of half-bandwidth ``b`` (``A[i, j] = 0`` for ``|i - j| > b``) is kept in
 its lower band, ``band[j, d] = A[j + d, j]`` for ``d = 0..b`` (LAPACK's lower storage,
@@ -325,6 +325,191 @@ def spd_solve(A, x):
         for k in range(i + 1, m):
             if start[k] <= i:
                 s -= A[k, i] * x[k]
+        x[i] = s / A[i, i]
+    return True
+
+
+# ---------------------------------------------------------------------------------------
+# Non-symmetric matrices (the vehicle with the creep forces): banded and dense LU with
+# partial pivoting.
+#
+# A general banded matrix of ``kl`` sub- and ``ku`` super-diagonals is kept column by
+# column, ``band[j, kl + ku + i - j] = A[i, j]`` (LAPACK's ``gbtrf`` storage, transposed so
+# that a column is contiguous): the first ``kl`` entries of a column are room for the fill
+# of the row interchanges, which widen ``U`` to ``kl + ku`` super-diagonals. Factoring
+# costs about ``n kl (kl + ku)`` and a solve ``n (3 kl + 2 ku)`` operations: for the
+# vehicle (its DOFs numbered car by car) a fixed small number per DOF, as the Cholesky.
+
+
+def general_band(A: sparse.spmatrix) -> tuple[np.ndarray, int, int]:
+    """The band of a square, not necessarily symmetric ``A`` in the LU's storage.
+
+    Parameters
+    ----------
+    A : scipy.sparse matrix
+        Square.
+
+    Returns
+    -------
+    band : numpy.ndarray
+        Shape ``(n, 2 kl + ku + 1)``: ``band[j, kl + ku + i - j] = A[i, j]``, the first
+        ``kl`` entries of every column zero (room for the fill).
+    kl, ku : int
+        Sub- and super-diagonals of ``A`` (the largest ``i - j`` and ``j - i`` of its
+        non-zeros).
+    """
+    coo = sparse.coo_matrix(A)
+    offset = coo.row.astype(np.int64) - coo.col
+    kl = int(max(0, offset.max(initial=0)))
+    ku = int(max(0, -offset.min(initial=0)))
+    band = np.zeros((A.shape[0], 2 * kl + ku + 1))
+    np.add.at(band, (coo.col, kl + ku + offset), coo.data)
+    return band, kl, ku
+
+
+@njit(cache=True)
+def _lu_band_factor(band, kl, pivots):
+    """LU with partial pivoting of a general band in place; the first zero pivot or -1."""
+    n, width = band.shape
+    top = width - 1 - kl  # kl + ku: the row of the diagonal in a column's storage
+    for j in range(n):
+        below = min(kl, n - 1 - j)
+        p = 0
+        for i in range(1, below + 1):
+            if abs(band[j, top + i]) > abs(band[j, top + p]):
+                p = i
+        pivots[j] = j + p
+        if band[j, top + p] == 0.0:
+            return j
+        last = min(n - 1, j + top)  # the rightmost column rows j and j + p may reach
+        if p != 0:
+            for col in range(j, last + 1):
+                r = top + j - col
+                band[col, r], band[col, r + p] = band[col, r + p], band[col, r]
+        pivot = band[j, top]
+        for i in range(1, below + 1):
+            band[j, top + i] /= pivot
+        for col in range(j + 1, last + 1):
+            r = top + j - col
+            a = band[col, r]
+            if a != 0.0:
+                for i in range(1, below + 1):
+                    band[col, r + i] -= band[j, top + i] * a
+    return -1
+
+
+def lu_band_factor(
+    band: np.ndarray, kl: int, what: str = "matrix"
+) -> tuple[np.ndarray, np.ndarray]:
+    """The LU factors with partial pivoting of a general band (LAPACK's ``gbtrf``).
+
+    Parameters
+    ----------
+    band : numpy.ndarray
+        From :func:`general_band`; not changed.
+    kl : int
+        Its sub-diagonals.
+    what : str
+        What the matrix is, for the error message.
+
+    Returns
+    -------
+    factors : numpy.ndarray
+        ``U`` (``kl + ku`` super-diagonals) and the multipliers of ``L`` in the same storage.
+    pivots : numpy.ndarray
+        Row ``j`` was interchanged with row ``pivots[j]`` at step ``j`` (int64).
+
+    Raises
+    ------
+    ParameterError
+        When the matrix is singular (a zero pivot).
+    """
+    factors = np.ascontiguousarray(band, dtype=float).copy()
+    pivots = np.zeros(factors.shape[0], dtype=np.int64)
+    bad = _lu_band_factor(factors, kl, pivots)
+    if bad >= 0:
+        raise ParameterError(
+            f"the {what} is singular (pivot {bad} of {factors.shape[0]}): a DOF without mass "
+            "or restraint; check the parameters"
+        )
+    return factors, pivots
+
+
+@njit(cache=True, fastmath=True)
+def lu_band_solve(factors, pivots, kl, x):
+    """Solve ``A y = x`` in place with the banded LU factors of :func:`lu_band_factor`.
+
+    Parameters
+    ----------
+    factors : numpy.ndarray
+        From :func:`lu_band_factor`, shape ``(n, 2 kl + ku + 1)``.
+    pivots : numpy.ndarray
+        Its row interchanges.
+    kl : int
+        Sub-diagonals of ``A``.
+    x : numpy.ndarray
+        Right-hand side (``n``), overwritten with the solution.
+    """
+    n, width = factors.shape
+    top = width - 1 - kl
+    for j in range(n):  # L: the interchanges and multipliers of each column in turn
+        p = pivots[j]
+        xj = x[p]
+        x[p] = x[j]
+        x[j] = xj
+        for i in range(1, min(kl, n - 1 - j) + 1):
+            x[j + i] -= factors[j, top + i] * xj
+    for j in range(n - 1, -1, -1):  # U, column by column
+        xj = x[j] / factors[j, top]
+        x[j] = xj
+        for r in range(max(0, top - j), top):
+            x[j - top + r] -= factors[j, r] * xj
+
+
+@njit(cache=True)
+def lu_solve(A, x):
+    """Solve ``A y = x`` in place for a small dense ``A`` by LU with partial pivoting.
+
+    The wheels' system with the creep forces, whose vehicle part is not symmetric (LAPACK's
+    ``getrf`` and ``getrs`` in a few loops: no allocation). ``A`` is overwritten by its
+    factors.
+
+    Parameters
+    ----------
+    A : numpy.ndarray
+        ``(m, m)``.
+    x : numpy.ndarray
+        Right-hand side (``m``), overwritten with the solution.
+
+    Returns
+    -------
+    bool
+        False when ``A`` is singular (a zero pivot; ``x`` is then undefined).
+    """
+    m = x.size
+    for j in range(m):
+        p = j
+        for i in range(j + 1, m):
+            if abs(A[i, j]) > abs(A[p, j]):
+                p = i
+        if A[p, j] == 0.0:
+            return False
+        if p != j:
+            for k in range(m):
+                A[j, k], A[p, k] = A[p, k], A[j, k]
+            x[j], x[p] = x[p], x[j]
+        pivot = A[j, j]
+        for i in range(j + 1, m):
+            factor = A[i, j] / pivot
+            A[i, j] = factor
+            if factor != 0.0:
+                for k in range(j + 1, m):
+                    A[i, k] -= factor * A[j, k]
+                x[i] -= factor * x[j]
+    for i in range(m - 1, -1, -1):
+        s = x[i]
+        for k in range(i + 1, m):
+            s -= A[i, k] * x[k]
         x[i] = s / A[i, i]
     return True
 

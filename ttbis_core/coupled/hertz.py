@@ -15,7 +15,10 @@ element's own flexibility, :mod:`ttbis_core.coupled.bubble`), and the law is
 no tension, the wheel lifts off when ``delta_c <= 0`` and lands when it closes again. The
 step's ``nc`` forces solve ``F(P) = P - h(s - A P) = 0`` (``s = delta0 + a . z - r``), a
 small dense system solved here by Newton from the last step's forces, with the Jacobian
-``I + diag(h'(delta)) A``; a lifted wheel's row is the identity (``P_c = 0``).
+``I + diag(h'(delta)) A``; a lifted wheel's row is the identity (``P_c = 0``). Newton
+needs no symmetry of ``A``: with the creep forces (``contact.lateral = "creep"``) the
+vehicle's part of ``A`` is not symmetric and the same iteration solves it (the Jacobian
+is solved by LAPACK's general LU).
 """
 
 from __future__ import annotations
@@ -36,7 +39,9 @@ def solve(s, A, hertz, force, tolerance):
     s : numpy.ndarray
         Free compression of each wheel (m): ``delta0 + a . z - r``.
     A : numpy.ndarray
-        ``(nc, nc)`` flexibility of the contacts (m/N), symmetric.
+        ``(nc, nc)`` flexibility of the contacts (m/N), every entry read: symmetric, or
+        not with the creep forces (``A[c, d]`` wheel ``c``'s compression per newton of
+        wheel ``d``'s force).
     hertz : numpy.ndarray
         ``G^(-3/2)`` of each wheel (N/m^(3/2)).
     force : numpy.ndarray

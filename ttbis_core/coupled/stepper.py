@@ -24,7 +24,14 @@ once) and ``U = [a_c]`` moves with the wheels. By the Woodbury identity
     y = z - S0^-1 U w,   z = S0^-1 b,   (diag(1/k) + U^T S0^-1 U) w = U^T z,
 
 a step costs one banded solve of the line, one of the vehicle and a dense system of one
-row per wheel. ``U^T S0^-1 U`` needs the entries of the line's ``S0^-1`` between the rail
+row per wheel. With the creep forces (``contact.lateral = "creep"``) the vehicle's ``K``
+and ``C`` are not symmetric (the yaw coupling of the creep forces): the identity holds for
+any invertible ``S0``, the vehicle's block is then factored by a banded LU with partial
+pivoting and the wheels' system, whose vehicle part ``E^T S0_v^-1 E`` is not symmetric, is
+assembled in full and solved by a dense LU (``Operators.symmetric``); the line's part and
+everything else are the same, and the symmetric path is unchanged.
+
+``U^T S0^-1 U`` needs the entries of the line's ``S0^-1`` between the rail
 DOFs under the wheels: each rail DOF's column is solved once, when a wheel first needs it,
 and kept on the DOFs within ``window`` of it in the line's numbering along x (beyond, the
 entries have decayed below rounding: see :func:`ttbis_core.coupled.system.window_size`).
@@ -60,7 +67,7 @@ import numpy as np
 from numba import njit
 
 from ..kernel import _buffers, _profile, _record
-from .band import address, solve, solve_column, spd_solve
+from .band import address, lu_band_solve, lu_solve, solve, solve_column, spd_solve
 from .bubble import flexibility
 from .hertz import solve as hertz_solve
 
@@ -186,6 +193,16 @@ class Operators(NamedTuple):
     line_solver : numba.core.ccallback.CFunc
         The line's split solve for its half-bandwidth
         (:func:`ttbis_core.coupled.band.split_solver`).
+    symmetric : bool
+        True when the vehicle's ``S0`` is symmetric (positive definite): ``vehicle_factor``
+        is then its banded Cholesky factor and the wheels' system is solved by Cholesky.
+        False with the creep forces: ``vehicle_factor`` holds its banded LU factors
+        (:func:`ttbis_core.coupled.band.lu_band_factor`), the wheels' system is solved by
+        LU with partial pivoting (:func:`ttbis_core.coupled.band.lu_solve`).
+    vehicle_pivots : numpy.ndarray
+        The row interchanges of the vehicle's LU (int64; empty for the Cholesky).
+    vehicle_lower : int
+        Sub-diagonals of the vehicle's ``S0`` (for its LU; 0 for the Cholesky).
     """
 
     line_factor: np.ndarray
@@ -205,6 +222,9 @@ class Operators(NamedTuple):
     mc_data: np.ndarray
     line_scaled: np.ndarray
     line_solver: object
+    symmetric: bool
+    vehicle_pivots: np.ndarray
+    vehicle_lower: int
 
 
 class Extras(NamedTuple):
@@ -379,6 +399,29 @@ def _coupling(c, d, dofs, shape, U, first, size):
             if 0 <= p < size[d]:
                 h += shape[c, i] * U[d, p]
     return h
+
+
+@njit(cache=True)
+def _full_wheel_matrix(H, g, wheels, wheel_coupling, dofs, shape, U, first, size):
+    """The wheels' matrix ``U^T S0^-1 U`` in full, for a non-symmetric vehicle (creep).
+
+    ``H[c, d] = a_c^T S0^-1 a_d``: the vehicle's ``E^T S0_v^-1 E`` (``wheel_coupling``)
+    plus the line's part from the rows ``U`` (:func:`_influence`). A prescribed force
+    (``k_c = 0``) is a row and column of the identity and its ``g_c`` is 0, as in the
+    symmetric path. The diagonal's contact flexibility is added by the caller.
+    """
+    nc = g.size
+    for c in range(nc):
+        if wheels.k[c] == 0.0:
+            g[c] = 0.0
+        for d in range(nc):
+            if wheels.k[c] == 0.0 or wheels.k[d] == 0.0:
+                H[c, d] = 1.0 if c == d else 0.0
+                continue
+            h = wheel_coupling[c, d]
+            if size[c] > 0 and size[d] > 0:
+                h += _coupling(c, d, dofs, shape, U, first, size)
+            H[c, d] = h
 
 
 @njit(cache=True)
@@ -599,7 +642,10 @@ def run(
                     b[wheels.e_dof[p]] -= w * wheels.e_coef[p]
             # z = S0^-1 b, block by block
             ops.line_solver(address(ops.line_scaled), address(b), nl, ops.line_split)
-            solve(ops.vehicle_factor, b[nl:])
+            if ops.symmetric:
+                solve(ops.vehicle_factor, b[nl:])
+            else:
+                lu_band_solve(ops.vehicle_factor, ops.vehicle_pivots, ops.vehicle_lower, b[nl:])
             # the wheels' small system
             for c in range(nc):
                 s = 0.0
@@ -617,34 +663,41 @@ def run(
                     _influence(c, dofs, shape, W, rail_index, window_store, U, first, size)
                 else:
                     size[c] = 0
-            for c in range(nc):  # the lower triangle: all the Cholesky solve reads
-                if wheels.k[c] == 0.0:  # a prescribed force: w = 0, a row of the identity
-                    g[c] = 0.0
-                    for d in range(c):
-                        H[c, d] = 0.0
-                    H[c, c] = 1.0
-                    continue
-                for d in range(c + 1):
-                    if wheels.k[d] == 0.0:
-                        H[c, d] = 0.0
+            if ops.symmetric:
+                for c in range(nc):  # the lower triangle: all the Cholesky solve reads
+                    if wheels.k[c] == 0.0:  # a prescribed force: w = 0, a row of the identity
+                        g[c] = 0.0
+                        for d in range(c):
+                            H[c, d] = 0.0
+                        H[c, c] = 1.0
                         continue
-                    h = ops.wheel_coupling[c, d]
-                    if size[c] > 0 and size[d] > 0:
-                        h += _coupling(c, d, dofs, shape, U, first, size)
-                    H[c, d] = h
-                H[c, c] += 1.0 / kc[c] if not hertz_run else beta[c]
+                    for d in range(c + 1):
+                        if wheels.k[d] == 0.0:
+                            H[c, d] = 0.0
+                            continue
+                        h = ops.wheel_coupling[c, d]
+                        if size[c] > 0 and size[d] > 0:
+                            h += _coupling(c, d, dofs, shape, U, first, size)
+                        H[c, d] = h
+                    H[c, c] += 1.0 / kc[c] if not hertz_run else beta[c]
+            else:  # the creep forces: the vehicle's part is not symmetric
+                _full_wheel_matrix(H, g, wheels, ops.wheel_coupling, dofs, shape, U, first, size)
+                for c in range(nc):
+                    if wheels.k[c] > 0.0:
+                        H[c, c] += 1.0 / kc[c] if not hertz_run else beta[c]
             if hertz_run:
                 for c in range(nc):
                     s_free[c] = wheels.delta0[c] + g[c] - r[c]
-                    for d in range(c):  # the upper triangle, for the Newton's products
-                        H[d, c] = H[c, d]
+                    for d in range(c if ops.symmetric else 0):  # the upper triangle
+                        H[d, c] = H[c, d]  # (for the Newton's products)
                 if hertz_solve(s_free, H, wheels.hertz, force, tolerance) < 0:
                     return buf, STATUS_NEWTON, step, int(have.sum())
                 _record_losses(step * dt, force, in_air, losses, loss_count)
                 w = force
             else:
-                if not spd_solve(H, g):
-                    g[:] = np.nan  # not positive definite: the run stops as non-finite
+                solved = spd_solve(H, g) if ops.symmetric else lu_solve(H, g)
+                if not solved:
+                    g[:] = np.nan  # not positive definite, or singular: the run stops as non-finite
                 w = g
             # y = z - S0^-1 U w: on the line, the rows U[c] under the wheels
             for c in range(nc):

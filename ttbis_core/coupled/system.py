@@ -19,6 +19,20 @@ standard spectrum, a measured profile): a load ``g_c r_y(x_c)`` on the vehicle D
 wheel, the paper model's ``g`` (:class:`ttbis_core.layouts.Contacts`). The vertical
 profiles act on the flexible rails.
 
+**The creep contact.** With ``contact.lateral = "creep"`` the wheelsets are held laterally
+by Kalker's linear creep forces and the gravitational stiffness of their coned wheels
+(:mod:`ttbis_core.creep`) instead of the springs. On laterally rigid rails these act
+between each wheelset and a fixed rail, so they are constant terms of the vehicle's own
+``K`` and ``C``, as the vehicle system on rigid track assembles them (from its static wheel
+loads, per speed), and their rails' lateral profiles are loads ``g_c r_y`` as the springs'
+are (the gravitational force and the rolling-radius difference follow ``u - r_y``). Their
+yaw coupling makes ``K`` and ``C`` non-symmetric: the static solution at ``t = 0`` is the
+sparse LU's as before, now of the non-symmetric coupled stiffness, which the creep and
+gravitational stiffness make regular (the paper model's lateral springs for its statics
+only are not needed: the coupled static state with the creep matrices is well posed, and it
+is the state the run starts from, so nothing jumps); the step factors the vehicle by LU
+(:class:`~ttbis_core.coupled.stepper.Operators`).
+
 **Lateral channels.** The wheels' lateral forces (``<contact>.lateral``, the paper model's
 channels, the same rows) are reported on every run, as the paper model does: even on smooth
 rails the two girders' different EI roll the car and load the lateral springs. The vertical
@@ -29,6 +43,7 @@ from __future__ import annotations
 
 import time
 from dataclasses import replace
+from functools import cached_property
 from typing import TYPE_CHECKING
 
 import numpy as np
@@ -60,6 +75,13 @@ ACCELERATIONS = ("bridge",)
 START_MARGIN = 5.0
 #: entries of the line's inverse below this fraction of the diagonal are rounding (window)
 WINDOW_TOLERANCE = 1e-14
+#: a vehicle matrix whose entries differ from its transpose's by more than this fraction of
+#: its largest entry is factored by LU (the creep forces make it so; an assembled spring-
+#: damper matrix is symmetric to rounding)
+SYMMETRY_TOLERANCE = 1e-12
+#: a real part of the vehicle's eigenvalues below this fraction of their largest modulus is
+#: rounding (a rigid-body mode), as in the paper model's check
+GROWTH_TOLERANCE = 1e-9
 #: points (in xi) at which the rails' shape functions are sampled, and a check point
 _XI = np.array([0.0625, 0.375, 0.625, 0.9375])
 _XI_CHECK = 0.5
@@ -223,6 +245,32 @@ def window_size(factor: np.ndarray, rail: np.ndarray, samples: int = 9) -> int:
         big = np.flatnonzero(np.abs(col) > WINDOW_TOLERANCE * abs(col[q]))
         widest = max(widest, int(np.max(np.abs(big - q))) + 1)
     return min(widest, n)
+
+
+class _VehicleFactor:
+    """The vehicle's Newmark matrix factored: banded Cholesky, or banded LU when not symmetric.
+
+    ``symmetric`` False (the creep forces) or a matrix that is not symmetric to rounding
+    takes the LU with partial pivoting (:func:`ttbis_core.coupled.band.lu_band_factor`).
+    """
+
+    def __init__(self, S, symmetric):
+        what = "vehicle's Newmark matrix"
+        scale = abs(S).max() if S.nnz else 1.0
+        self.symmetric = bool(symmetric) and abs(S - S.T).max() <= SYMMETRY_TOLERANCE * scale
+        if self.symmetric:
+            self.factor = band.factor(band.lower_band(S), what)
+            self.pivots, self.lower = np.zeros(0, dtype=np.int64), 0
+        else:
+            full, self.lower, _ = band.general_band(S)
+            self.factor, self.pivots = band.lu_band_factor(full, self.lower, what)
+
+    def solve(self, x):
+        """Solve ``S y = x`` in place."""
+        if self.symmetric:
+            band.solve(self.factor, x)
+        else:
+            band.lu_band_solve(self.factor, self.pivots, self.lower, x)
 
 
 def _compressed_columns(A: sparse.spmatrix) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -563,7 +611,7 @@ class CoupledSystem:
         Returns
         -------
         scipy.sparse.csr_matrix
-            Symmetric, ``n x n``.
+            ``n x n``; symmetric but with the creep forces (:attr:`symmetric`).
         """
         A = self.contact_vectors(t)
         k = sparse.diags(self.contact_laws(t)[0])
@@ -724,7 +772,7 @@ class CoupledSystem:
         nl = self.n_line
         S = sparse.csr_matrix(self.K + (2.0 / dt) * self.C + (4.0 / dt**2) * self.M)
         line_factor = band.factor(band.lower_band(S[:nl, :nl]), "line's Newmark matrix")
-        vehicle_factor = band.factor(band.lower_band(S[nl:, nl:]), "vehicle's Newmark matrix")
+        vehicle = _VehicleFactor(S[nl:, nl:], self.symmetric)
         E = np.zeros((self.n - nl, len(self.contacts)))
         for j, c in enumerate(self.contacts):
             for d, v in c.e:
@@ -732,7 +780,7 @@ class CoupledSystem:
         Z = E.copy()
         for j in range(Z.shape[1]):
             col = np.ascontiguousarray(Z[:, j])
-            band.solve(vehicle_factor, col)
+            vehicle.solve(col)
             Z[:, j] = col
         index = _rail_index(self.line, nl, self.rank)
         window = window_size(line_factor, np.flatnonzero(index >= 0))
@@ -743,7 +791,7 @@ class CoupledSystem:
         c_data = np.asarray(self.C[rows, pattern.indices]).ravel()
         ops = Operators(
             line_factor,
-            vehicle_factor,
+            vehicle.factor,
             nl,
             m_data,
             c_data,
@@ -759,6 +807,9 @@ class CoupledSystem:
             np.stack([m_data, c_data], axis=1).ravel(),
             band.scaled_factor(line_factor),
             band.split_solver(line_factor.shape[1] - 1),
+            vehicle.symmetric,
+            vehicle.pivots,
+            vehicle.lower,
         )
         kGA = self.line.rail_shear_rigidity
         mesh = Mesh(
@@ -786,6 +837,37 @@ class CoupledSystem:
             *_compressed_columns(self.lateral_loads),
         )
         return ops, mesh, wheels
+
+    @property
+    def symmetric(self) -> bool:
+        """True when the vehicle's matrices are symmetric: without the creep forces.
+
+        With ``contact.lateral = "creep"`` the creep forces' yaw coupling makes the
+        vehicle's ``K`` and ``C`` non-symmetric (:mod:`ttbis_core.creep`), and the step
+        takes the LU path (:class:`~ttbis_core.coupled.stepper.Operators`).
+        """
+        return not self.vehicle.asymmetric
+
+    @cached_property
+    def growth_rate(self) -> float | None:
+        """With the creep forces, the largest real part of the vehicle's eigenvalues (1/s).
+
+        The rails are laterally rigid, so the lateral modes are those of the vehicle on
+        rigid rails: the eigenvalues of the vehicle system's state matrix
+        (:meth:`ttbis_core.model.System.state_matrix`) with the train at its start, off the
+        bridge. Positive above the linear critical speed (a hunting mode grows,
+        :func:`ttbis_core.stability.critical_speed`); rigid-body modes give rounding.
+
+        Returns
+        -------
+        float or None
+            None without the creep forces (no mode grows).
+        """
+        if self.symmetric:
+            return None
+        lam = np.linalg.eigvals(self.vehicle.state_matrix(0.0))
+        worst = float(lam.real.max())
+        return worst if worst > GROWTH_TOLERANCE * float(np.abs(lam).max()) else 0.0
 
     @property
     def hertz(self) -> bool:

@@ -4,7 +4,8 @@ Each rail is a beam of finite elements from the start of the approach to the end
 track, on a pad at every sleeper; sleepers and ballast are masses on springs; off the bridge
 the ballast rests on the subgrade, on the bridge on the girders, which may be several spans
 (see :mod:`ttbis_core.line`). The rails are laterally rigid: their lateral profiles move
-the anchors of the wheels' lateral springs. The wheels ride the rails for the whole run, and
+the anchors of the wheels' lateral springs, or, with the creep contact, the rails the
+creep and gravitational forces act from. The wheels ride the rails for the whole run, and
 the coupled vehicle and line are integrated by :mod:`ttbis_core.coupled`. This part checks
 that the scenario fits, turns the parameters into the line's specification and draws the
 line.
@@ -99,13 +100,15 @@ class DiscreteTrackPart(Part):
         ParameterError
             For a vehicle that is not a 3-D train or a load train, a bridge
             that is not ``two-beams``,
-            ``with_track = false``, a method other than ``newmark`` or the creep contact
-            (its yaw coupling makes the vehicle's matrices non-symmetric, and the banded
-            Cholesky and the wheels' positive definite system do not apply). The non-linear
+            ``with_track = false`` or a method other than ``newmark``. The non-linear
             Hertz contact with lift-off runs here (:mod:`ttbis_core.coupled.hertz`), and so
             do the standard spectra and measured profiles with lateral rail profiles: the
             rails are laterally rigid, each wheel's lateral spring anchored at its rail's
-            lateral profile (:mod:`ttbis_core.coupled.system`).
+            lateral profile (:mod:`ttbis_core.coupled.system`). So does the creep contact
+            (``contact.lateral = "creep"``), whose creep forces act between the wheelsets
+            and the laterally rigid, profiled rails: their yaw coupling makes the vehicle's
+            matrices non-symmetric, and the step then factors the vehicle by a banded LU and
+            solves the wheels' system by LU (:mod:`ttbis_core.coupled.stepper`).
         """
         vehicle, bridge = kind_of(scenario.vehicle), kind_of(scenario.bridge)
         if not part_of(scenario.vehicle).is_3d and vehicle not in AXLE_VEHICLES:
@@ -127,16 +130,6 @@ class DiscreteTrackPart(Part):
             raise ParameterError(
                 f"method = {scenario.method!r} with track.model = 'discrete': the discrete "
                 "track is integrated by implicit Newmark; set method = 'newmark'"
-            )
-        contact = scenario.contact  # None for a load train: its own contact springs
-        lateral = getattr(contact, "lateral", "spring")
-        if lateral != "spring":
-            raise ParameterError(
-                f"contact.lateral = {lateral!r} with track.model = 'discrete': not implemented "
-                "on the discrete track (the creep forces' yaw coupling makes the vehicle's "
-                "matrices non-symmetric, and its banded Cholesky and the wheels' positive "
-                "definite system do not apply); use contact.lateral = 'spring', or "
-                "track.model = 'paper'"
             )
 
     def line_spec(self, scenario: Scenario, **changes: object) -> LineSpec:
