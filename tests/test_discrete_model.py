@@ -172,7 +172,8 @@ def test_continuous_girders_deflect_less_than_simply_supported_spans():
 def test_what_the_discrete_track_did_not_model_runs_now(overrides):
     # (the Hertz contact, refused here before, runs now: tests/test_discrete_hertz.py; so
     # does the creep contact, refused before: tests/test_discrete_creep.py)
-    result = tt.simulate(tt.load_case("discrete", {"duration": 0.01, **overrides}))
+    with pytest.warns(UserWarning, match="above the linear critical speed"):  # it hunts
+        result = tt.simulate(tt.load_case("discrete", {"duration": 0.01, **overrides}))
     assert np.all(np.isfinite(result.peaks())) and result.peaks()["contact0.1.right"] > 0
 
 

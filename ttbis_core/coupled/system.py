@@ -256,8 +256,9 @@ class _VehicleFactor:
 
     def __init__(self, S, symmetric):
         what = "vehicle's Newmark matrix"
-        scale = abs(S).max() if S.nnz else 1.0
-        self.symmetric = bool(symmetric) and abs(S - S.T).max() <= SYMMETRY_TOLERANCE * scale
+        skew = abs(S - S.T)
+        asymmetry = skew.max() / abs(S).max() if skew.nnz else 0.0  # (none: no vehicle DOFs)
+        self.symmetric = bool(symmetric) and asymmetry <= SYMMETRY_TOLERANCE
         if self.symmetric:
             self.factor = band.factor(band.lower_band(S), what)
             self.pivots, self.lower = np.zeros(0, dtype=np.int64), 0
