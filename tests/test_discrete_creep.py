@@ -30,7 +30,6 @@ the numbers in each test):
 from __future__ import annotations
 
 import warnings
-from dataclasses import replace
 
 import numpy as np
 import pandas as pd
@@ -219,8 +218,9 @@ def test_with_creep_on_a_very_stiff_line_the_car_moves_as_on_rigid_rails():
     yaw 6.6e-6, 1.8e-5, 5.0e-6; their accelerations 2.9e-5, 1.2e-4, 1.8e-5; lateral forces
     at most 3.2e-4 (the tolerances, 1e-4 and 1e-3, those of the spring contact's test:
     what is left is the stiff line's residual vertical flexibility, which moves the wheels'
-    contact points through their roll). On the reference track: sway, roll, yaw 0.020,
-    0.040, 0.021.
+    contact points through their roll, not the integrators: at dt = 5e-5 s for both runs
+    the differences change by less than 3 %). On the reference track: sway, roll, yaw
+    0.020, 0.040, 0.021.
     """
     run = {**RIGID_RUN, **CREEP, "speed": BELOW}
     reference = _rigid_frame(run)
@@ -315,10 +315,14 @@ def test_with_creep_a_spectrum_converges_at_the_defaults():
             assert change < 0.005, (name, channel, change)
 
 
-def test_replace_keeps_the_contact_for_the_rigid_variant():
-    """The vehicle's creep matrices come from the rigid-track system of the same scenario."""
-    sc = tt.load_case("discrete", CREEP)
-    rigid = rigid_variant(sc)
-    assert rigid.contact == sc.contact and rigid.speed == sc.speed
-    system = CoupledSystem(replace(sc, duration=0.01))
-    assert system.vehicle.asymmetric and not system.symmetric
+def test_the_lu_path_is_taken_with_the_creep_forces_only():
+    """The vehicle's Newmark matrix is non-symmetric with creep (its yaw coupling), exactly
+    symmetric with the springs: the step's path follows (``Operators.symmetric``)."""
+    for lateral, symmetric in (("spring", True), ("creep", False)):
+        system = CoupledSystem(tt.load_case("discrete", {"contact.lateral": lateral}))
+        nl = system.n_line
+        K, C = system.K[nl:, nl:], system.C[nl:, nl:]
+        skew = max(abs(K - K.T).max() / abs(K).max(), abs(C - C.T).max() / abs(C).max())
+        assert (skew == 0.0) == symmetric and system.symmetric == symmetric
+        ops = system.operators(1e-4)[0]
+        assert ops.symmetric == symmetric and (ops.vehicle_pivots.size == 0) == symmetric
