@@ -153,16 +153,19 @@ def test_the_creep_start_is_in_equilibrium_with_a_lateral_profile(tmp_path):
     wheelsets, 8.0 rad/s^2 here) whatever the step; what it carries is the profile moving
     under the wheels over one step, proportional to the step (measured 1.5e-2 rad/s^2 at
     1e-4 s, 1.9e-3 of the unbalanced start, 1.98 times that at 2e-4 s). At rest at
-    ``t = 0`` the wheels' lateral forces sum to 0 (1e-14 of their largest, 350 N).
+    ``t = 0`` the wheels' lateral forces sum to 0 (1e-14 of their largest, 350 N). Without
+    lateral profiles (the flat run) the first step's sway and yaw accelerations are 1.3e-3
+    (m/s^2, rad/s^2), 1.7e-4 of it.
     """
     profile = _profile_file(tmp_path / "lateral.csv", RIGHT, LEFT)
-    first = {}
+    first, smooth = {}, {}
     for dt in (2e-4, 1e-4):
         run = {**COARSE, **CREEP, "dt": dt, "speed": BELOW, "duration": 2 * dt}
         frame = _frame({**run, **profile}, x_start=30.0)
         plain = _frame({**run, **_flat(tmp_path)}, x_start=30.0)
         acc = frame.filter(regex=r"\.acc$")
         first[dt] = _peak((acc - plain[acc.columns]).iloc[1])
+        smooth[dt] = _peak(plain.filter(regex=r"\.(sway|yaw)\.acc$").iloc[1])
         forces = (frame[LATERAL] - plain[LATERAL]).iloc[0]
         assert _peak(forces) > 100.0  # the profile loads the wheels
         assert abs(forces.sum()) < 1e-9 * _peak(forces)
@@ -171,6 +174,7 @@ def test_the_creep_start_is_in_equilibrium_with_a_lateral_profile(tmp_path):
     unbalanced = _peak(system.lateral_loads @ system.lateral_roughness(0.0) / mass)
     assert unbalanced > 1.0  # rad/s^2: what an unbalanced start would be
     assert first[1e-4] < 1e-2 * unbalanced
+    assert smooth[1e-4] < 1e-3 * unbalanced  # without lateral profiles: nothing either
     assert first[2e-4] / first[1e-4] == pytest.approx(2.0, rel=0.05)
 
 

@@ -855,9 +855,10 @@ class CoupledSystem:
 
         The rails are laterally rigid, so the lateral modes are those of the vehicle on
         rigid rails: the eigenvalues of the vehicle system's state matrix
-        (:meth:`ttbis_core.model.System.state_matrix`) with the train at its start, off the
-        bridge. Positive above the linear critical speed (a hunting mode grows,
-        :func:`ttbis_core.stability.critical_speed`); rigid-body modes give rounding.
+        (:meth:`ttbis_core.model.System.state_matrix`) at ``t = 0``, its first axle at the
+        bridge entrance and the others on the rigid approach. Positive above the linear
+        critical speed (a hunting mode grows, :func:`ttbis_core.stability.critical_speed`);
+        rigid-body modes give rounding.
 
         Returns
         -------
