@@ -6,7 +6,10 @@ the whole run; :func:`integrate` runs the compiled Newmark loop of
 :mod:`ttbis_core.coupled.stepper` (the line's matrix factored once, the moving wheels as a
 low-rank update). :func:`ttbis_core.simulate` calls it when ``track.model = "discrete"``.
 The rails' vertical profiles act on the flexible rails; their lateral profiles (standard
-spectra, measured profiles) on laterally rigid rails, through each wheel's lateral spring.
+spectra, measured profiles) on laterally rigid rails, through each wheel's lateral spring,
+or through its creep and gravitational forces with ``contact.lateral = "creep"`` (whose
+non-symmetric vehicle the step factors by LU); above the creep model's linear critical
+speed a run warns (:class:`~ttbis_core.errors.HuntingWarning`), as on the paper's track.
 """
 
 from __future__ import annotations

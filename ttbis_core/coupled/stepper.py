@@ -29,7 +29,10 @@ and ``C`` are not symmetric (the yaw coupling of the creep forces): the identity
 any invertible ``S0``, the vehicle's block is then factored by a banded LU with partial
 pivoting and the wheels' system, whose vehicle part ``E^T S0_v^-1 E`` is not symmetric, is
 assembled in full and solved by a dense LU (``Operators.symmetric``); the line's part and
-everything else are the same, and the symmetric path is unchanged.
+everything else are the same, and the symmetric path is unchanged (its results bit for
+bit, its cost the same). Measured (CPU per step, the best of 5): the case ``discrete`` 39
+us with creep as with the springs; the 8-car viaduct 205 us against 193 us (the wheels'
+LU of 64 rows).
 
 ``U^T S0^-1 U`` needs the entries of the line's ``S0^-1`` between the rail
 DOFs under the wheels: each rail DOF's column is solved once, when a wheel first needs it,
@@ -164,7 +167,8 @@ class Operators(NamedTuple):
     line_factor : numpy.ndarray
         Banded Cholesky factor of the line's ``S0``.
     vehicle_factor : numpy.ndarray
-        Banded Cholesky factor of the vehicle's ``S0``.
+        Banded Cholesky factor of the vehicle's ``S0``; its banded LU factors when it is
+        not symmetric (``symmetric`` False).
     n_line : int
         Line DOFs (they come first).
     m_data, c_data : numpy.ndarray
