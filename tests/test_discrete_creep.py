@@ -330,3 +330,13 @@ def test_the_lu_path_is_taken_with_the_creep_forces_only():
         assert (skew == 0.0) == symmetric and system.symmetric == symmetric
         ops = system.operators(1e-4)[0]
         assert ops.symmetric == symmetric and (ops.vehicle_pivots.size == 0) == symmetric
+
+
+def test_simulate_reports_the_growth_rate_of_a_hunting_run():
+    """``simulate`` keeps the discrete track's growth rate in ``info``, as on the paper's."""
+    sc = tt.load_case("discrete", {**COARSE, **CREEP, "duration": 0.02})
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        result = tt.simulate(sc, history=False)
+    assert any(issubclass(w.category, HuntingWarning) for w in caught)
+    assert result.info["growth_rate"] > 0  # 300 km/h, above the 59.8 m/s critical speed

@@ -685,7 +685,7 @@ def simulate(scenario: Scenario, history: bool = True, max_seconds: float | None
         info = {"estimate": None, "rk4_limit": None, **info}
         info.update(accuracy_dt=accuracy_dt, converged=converged)
         Y, peak, tpeak, (low, tlow), nsteps, every = out
-        growth, losses = None, info.pop("losses")
+        growth, losses = info.pop("growth_rate", None), info.pop("losses")
     else:
         estimate = limits.check(scenario, history, max_seconds)
         system = assemble(scenario)
