@@ -406,26 +406,34 @@ def _coupling(c, d, dofs, shape, U, first, size):
 
 
 @njit(cache=True)
-def _full_wheel_matrix(H, g, wheels, wheel_coupling, dofs, shape, U, first, size):
-    """The wheels' matrix ``U^T S0^-1 U`` in full, for a non-symmetric vehicle (creep).
+def _wheel_matrix(H, g, wheels, wheel_coupling, dofs, shape, U, first, size, kc, beta, hertz, full):
+    """The wheels' matrix ``diag(f) + U^T S0^-1 U``, its lower triangle or in full.
 
     ``H[c, d] = a_c^T S0^-1 a_d``: the vehicle's ``E^T S0_v^-1 E`` (``wheel_coupling``)
-    plus the line's part from the rows ``U`` (:func:`_influence`). A prescribed force
-    (``k_c = 0``) is a row and column of the identity and its ``g_c`` is 0, as in the
-    symmetric path. The diagonal's contact flexibility is added by the caller.
+    plus the line's part from the rows ``U`` (:func:`_influence`); on the diagonal each
+    wheel's flexibility ``f``: ``1 / k'`` of its linear law, or its rail element's ``beta``
+    for the Hertz law (whose own flexibility the Newton adds). A prescribed force
+    (``k_c = 0``) is a row and column of the identity and its ``g_c`` is 0. The lower
+    triangle is all the Cholesky of a symmetric vehicle reads; ``full`` for the LU of a
+    non-symmetric one (creep).
     """
     nc = g.size
     for c in range(nc):
-        if wheels.k[c] == 0.0:
+        last = nc if full else c + 1
+        if wheels.k[c] == 0.0:  # a prescribed force: w = 0, a row of the identity
             g[c] = 0.0
-        for d in range(nc):
-            if wheels.k[c] == 0.0 or wheels.k[d] == 0.0:
+            for d in range(last):
                 H[c, d] = 1.0 if c == d else 0.0
+            continue
+        for d in range(last):
+            if wheels.k[d] == 0.0:
+                H[c, d] = 0.0
                 continue
             h = wheel_coupling[c, d]
             if size[c] > 0 and size[d] > 0:
                 h += _coupling(c, d, dofs, shape, U, first, size)
             H[c, d] = h
+        H[c, c] += beta[c] if hertz else 1.0 / kc[c]
 
 
 @njit(cache=True)
@@ -667,28 +675,21 @@ def run(
                     _influence(c, dofs, shape, W, rail_index, window_store, U, first, size)
                 else:
                     size[c] = 0
-            if ops.symmetric:
-                for c in range(nc):  # the lower triangle: all the Cholesky solve reads
-                    if wheels.k[c] == 0.0:  # a prescribed force: w = 0, a row of the identity
-                        g[c] = 0.0
-                        for d in range(c):
-                            H[c, d] = 0.0
-                        H[c, c] = 1.0
-                        continue
-                    for d in range(c + 1):
-                        if wheels.k[d] == 0.0:
-                            H[c, d] = 0.0
-                            continue
-                        h = ops.wheel_coupling[c, d]
-                        if size[c] > 0 and size[d] > 0:
-                            h += _coupling(c, d, dofs, shape, U, first, size)
-                        H[c, d] = h
-                    H[c, c] += 1.0 / kc[c] if not hertz_run else beta[c]
-            else:  # the creep forces: the vehicle's part is not symmetric
-                _full_wheel_matrix(H, g, wheels, ops.wheel_coupling, dofs, shape, U, first, size)
-                for c in range(nc):
-                    if wheels.k[c] > 0.0:
-                        H[c, c] += 1.0 / kc[c] if not hertz_run else beta[c]
+            _wheel_matrix(
+                H,
+                g,
+                wheels,
+                ops.wheel_coupling,
+                dofs,
+                shape,
+                U,
+                first,
+                size,
+                kc,
+                beta,
+                hertz_run,
+                not ops.symmetric,
+            )
             if hertz_run:
                 for c in range(nc):
                     s_free[c] = wheels.delta0[c] + g[c] - r[c]
