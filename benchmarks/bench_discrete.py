@@ -5,10 +5,11 @@ wall and in process CPU seconds (the machine is shared: the load average is prin
 the CPU time is the steadier of the two):
 
 * the reference passage of issue 12: one car, the paper's 50 m bridge, 30 m of track on each
-  side, 1.6 s at 83.3 m/s (the first axle leaves the line after 1.02 s and runs on rigid
-  ground beyond its hinged end), at the default step and mesh (1e-4 s, 2 elements per
-  sleeper spacing) and at a coarse one (2e-4 s, 1 element: every channel within 0.62 % of
-  its peak at the defaults);
+  side, 1.6 s at 83.3 m/s (the first axle leaves the line after 1.02 s and rolls on over the
+  condensed track beyond its end, :mod:`ttbis_core.line.continuation`), at the default step
+  and mesh (1e-4 s, 2 elements per sleeper spacing: every channel within 0.38 % of its peak
+  of a run at a quarter of the step) and at a coarse one (2e-4 s, 1 element: displacements
+  and forces within 0.26 %, accelerations 0.80 %, not converged);
 * the viaduct: 8 cars over 5 spans of 25 m with 100 m of track on each side, a 10 s passage,
   at the coarse step and mesh, and one simulated second of it at the default (the cost per
   step does not change along the run, so 10 s cost ten times that);

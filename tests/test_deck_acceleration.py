@@ -25,6 +25,9 @@ from ttbis_core.errors import ParameterError
 from ttbis_core.params import LoadTrainVehicle, Span
 from ttbis_core.vehicles import SIDES
 
+#: no approach and the rails hinged at the abutments, rigid ground beyond: the girder as the
+#: modal references and the paper's model carry it
+HINGED_AT_ABUTMENTS = {"track.approach": 0.0, "track.rail_ends": "hinged"}
 #: the finite-element runs here: converged for the girders' acceleration (4 elements per
 #: spacing and dt = 1e-4 s, output every step, change the peaks by < 0.03 %)
 COARSE = {"track.elements_per_spacing": 2, "dt": 2e-4, "output_every": 5}
@@ -228,7 +231,7 @@ def one_axle():
     common = {**STIFF, "irregularity": False, "speed": 30.0, "duration": 1.7}
     one = LoadTrainVehicle(train="HSLM-A1", model="moving-force")
     fe = dataclasses.replace(
-        tt.load_case("discrete", {**common, **COARSE, "track.approach": 0.0}),
+        tt.load_case("discrete", {**common, **COARSE, **HINGED_AT_ABUTMENTS}),
         vehicle=one,
         contact=None,
     )
@@ -355,7 +358,7 @@ def one_axle_stiffer():
     mp = pytest.MonkeyPatch()
     mp.setattr(load_trains, "get", lambda name, span=None: load_trains.regular(1, 1.0, P))
     over = {**STIFFER, "irregularity": False, "speed": 30.0, "duration": 1.7, "dt": 2.5e-5}
-    over.update({"track.elements_per_spacing": 2, "output_every": 1, "track.approach": 0.0})
+    over.update({"track.elements_per_spacing": 2, "output_every": 1, **HINGED_AT_ABUTMENTS})
     sc = dataclasses.replace(
         tt.load_case("discrete", over),
         vehicle=LoadTrainVehicle(train="HSLM-A1", model="moving-force"),
@@ -433,7 +436,7 @@ _RESONANCE_RUNS = {}
 def _resonance(track):
     """HSLM-A1 at v = n0 D (right girder) over one 25 m span of the viaduct, 7.5 s."""
     if track not in _RESONANCE_RUNS:
-        overrides = {**COARSE, "bridge.spans": 1, "track.approach": 0.0, "duration": 7.5}
+        overrides = {**COARSE, "bridge.spans": 1, **HINGED_AT_ABUTMENTS, "duration": 7.5}
         if track == "stiff":
             overrides.update(STIFF)
         sc = tt.load_case("viaduct-hslm", overrides)

@@ -71,7 +71,9 @@ def test_a_single_axle_matches_the_paper_two_girder_model(monkeypatch, model):
     }
     one = LoadTrainVehicle(train="HSLM-A1", model=model)
     discrete = dataclasses.replace(
-        tt.load_case("discrete", {**stiff, "track.approach": 0.0}), vehicle=one, contact=None
+        tt.load_case("discrete", {**stiff, "track.approach": 0.0, "track.rail_ends": "hinged"}),
+        vehicle=one,
+        contact=None,
     )
     paper = dataclasses.replace(
         tt.load_case("paper", {**stiff, "method": "newmark", "dt": 2.5e-4}),

@@ -23,6 +23,7 @@ from ttbis_core.reference_coupled import passage
 OVERRIDES = {
     "bridge.length": 20.0,
     "track.approach": 25.0,
+    "track.rail_ends": "hinged",  # as the reference's line: rigid ground beyond its ends
     "track.elements_per_spacing": 1,
     "irregularity": False,
     "geometric_stiffness": False,

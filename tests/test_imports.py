@@ -55,11 +55,11 @@ LAYERS = [
     },
     {"running_quality_plot", "reference_contact", "stability", "contact_plot"},
     {"sweep"},
-    {"studies", "assess", "eurocode_study", "irregularity_study", "discrete_study"},
+    {"studies", "assess", "eurocode_study", "irregularity_study", "discrete_study", "convergence"},
     {"running_quality"},
     {"widgets", "notebook", "figures"},
     {"commands"},
-    {"assess_cli", "profile_cli", "indices_cli", "deck_acceleration_cli"},
+    {"assess_cli", "profile_cli", "indices_cli", "deck_acceleration_cli", "convergence_cli"},
     {"cli", "__main__"},
 ]
 

@@ -40,7 +40,7 @@ import textwrap
 import warnings
 from importlib import import_module
 
-from . import assess_cli, deck_acceleration_cli, indices_cli, profile_cli
+from . import assess_cli, convergence_cli, deck_acceleration_cli, indices_cli, profile_cli
 from .cases import CASES, describe, load_case, provenance
 from .commands import (
     EXIT_FAILURE,
@@ -331,6 +331,7 @@ def build_parser() -> argparse.ArgumentParser:
     profile_cli.add_parser(sub)
     indices_cli.add_parser(sub)
     deck_acceleration_cli.add_parser(sub)
+    convergence_cli.add_parser(sub)
     return p
 
 

@@ -123,6 +123,24 @@ def _window(x, ramp):
     return w, dw
 
 
+def fade(x: ArrayLike, ramp: float) -> tuple[np.ndarray, np.ndarray]:
+    """The fade-in ``w`` (0 for ``x <= 0``, 1 from ``x = ramp``, a half cosine between) and ``w'``.
+
+    Parameters
+    ----------
+    x : array_like
+        Positions (m) from the start of the fade.
+    ramp : float
+        Its length (m); 0 for a step at ``x = 0``.
+
+    Returns
+    -------
+    w, dw : numpy.ndarray
+        The window and its derivative (1/m).
+    """
+    return _window(np.asarray(x, dtype=float), ramp)
+
+
 #: the rails every (4, n) array has, in order; the first 2 are the vertical profiles
 RAILS = profiles.RAILS
 #: the number of rails the model takes: the vertical profiles of the right and left rails

@@ -663,6 +663,14 @@ class Track(Params):
         doc="beam theory of the rail elements (discrete track)",
         default="euler-bernoulli",
     )
+    rail_ends: str = choice(
+        ("track", "hinged", "clamped"),
+        doc="the rails at the line's two ends (discrete track): track (the track goes on "
+        "beyond, condensed statically and smooth, and the wheels ride it there), or rigid "
+        "ground beyond with the rails hinged (deflection held) or clamped (deflection and "
+        "slope held)",
+        default="track",
+    )
     rail_kGA: float = quantity(
         "N",
         "nonnegative",

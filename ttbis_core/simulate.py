@@ -449,6 +449,63 @@ def _check_discrete_accuracy(scenario):
     return bound
 
 
+def line_end_crossings(system, duration: float) -> list[tuple[str, float, str]]:
+    """The wheels that roll onto or off the discrete track's line during a run.
+
+    Beyond the line's two ends the wheels ride rigid ground. A wheel that crosses an end
+    meets the truncated line's stiffness step, a boundary of the model rather than of the
+    track: its contact force and its wheelset's acceleration there are set by that step,
+    and they converge with neither step nor mesh. Measured on the case ``discrete`` run for
+    1.6 s (every wheel rolls off the hinged rails' end): contact forces up to 280 kN
+    (128 kN on the line), a tensile -147 kN, and 3.1 % of their peak off at a quarter of the
+    step; with ``track.rail_ends = "clamped"`` 227 kN and -78 kN, still 2.6 % off. Prescribed
+    moving forces (load trains) have no contact stiffness and are not counted.
+
+    Parameters
+    ----------
+    system : ttbis_core.coupled.CoupledSystem
+        The assembled discrete-track scenario.
+    duration : float
+        Run time (s).
+
+    Returns
+    -------
+    list of (str, float, str)
+        ``(contact name, time (s), "onto" or "off")`` per crossing, in time order.
+    """
+    start, end = float(system.mesh_x[0]), float(system.mesh_x[-1])
+    speed = system.scenario.speed
+    crossings = []
+    for contact in system.contacts:
+        if not contact.e:  # a prescribed force: nothing to impact
+            continue
+        x0, x1 = contact.x0, contact.x0 + speed * duration
+        for x, how in ((start, "onto"), (end, "off")):
+            if x0 < x < x1:
+                crossings.append((contact.name, float((x - x0) / speed), how))
+    return sorted(crossings, key=lambda c: c[1])
+
+
+def _check_line_ends(system, scenario, info):
+    """Warn when wheels cross the line's ends; their forces there are the boundary's."""
+    crossings = line_end_crossings(system, scenario.duration)
+    info["line_end_crossings"] = crossings
+    if not crossings or scenario.track.rail_ends == "track":  # the track goes on there
+        return
+    info["converged"] = False
+    name, t, how = crossings[0]
+    ways = " or ".join(dict.fromkeys(c[2] for c in crossings))
+    warnings.warn(
+        f"{len(crossings)} time(s) a wheel rolls {ways} the line from the rigid ground beyond "
+        f"its ends (first {name}, {how} at t = {t:.3g} s): the contact forces and wheelset "
+        "accelerations of those crossings are set by the truncated "
+        "line, not by the track, and do not converge (info['line_end_crossings']); lengthen "
+        "track.approach or shorten duration to keep every wheel on the line",
+        AccuracyWarning,
+        stacklevel=3,
+    )
+
+
 def check_growth(system: System) -> float | None:
     """Warn when the creep model's system has a growing mode (above its critical speed).
 
@@ -684,6 +741,7 @@ def simulate(scenario: Scenario, history: bool = True, max_seconds: float | None
         converged = bool(scenario.dt <= accuracy_dt * 1.000000001)
         info = {"estimate": None, "rk4_limit": None, **info}
         info.update(accuracy_dt=accuracy_dt, converged=converged)
+        _check_line_ends(system, scenario, info)
         Y, peak, tpeak, (low, tlow), nsteps, every = out
         growth, losses = info.pop("growth_rate", None), info.pop("losses")
     else:

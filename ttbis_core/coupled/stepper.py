@@ -103,6 +103,12 @@ class Mesh(NamedTuple):
         wheel (:mod:`ttbis_core.coupled.bubble`).
     rail_kGA : float
         The rails' shear rigidity (N); 0 for Euler-Bernoulli.
+    beyond_transfer, beyond_flexibility, beyond_length : numpy.ndarray
+        The track beyond the start (index 0) and the end (1) of the line
+        (:class:`ttbis_core.line.continuation.Continuation`'s ``transfer``, ``flexibility``,
+        ``length``, stacked); empty when the wheels ride rigid ground beyond the line.
+    beyond_per_bay : int
+        Elements per bay of the continuations (0: none).
     """
 
     x: np.ndarray
@@ -112,6 +118,10 @@ class Mesh(NamedTuple):
     window: int
     rail_EI: float
     rail_kGA: float
+    beyond_transfer: np.ndarray
+    beyond_flexibility: np.ndarray
+    beyond_length: np.ndarray
+    beyond_per_bay: int
 
 
 class Wheels(NamedTuple):
@@ -266,6 +276,74 @@ def _inertia_damping_add(out, f, mc_data, indices, indptr, x, y):
 
 
 @njit(cache=True)
+def _polynomial(coef, xi):
+    """``sum_p coef[p] xi^p`` (Horner)."""
+    v = 0.0
+    for p in range(coef.size - 1, -1, -1):
+        v = v * xi + coef[p]
+    return v
+
+
+@njit(cache=True)
+def beyond(x, side, mesh, dofs, shape):
+    """A wheel at ``x`` beyond the line's ends, on the track that goes on there.
+
+    The statically condensed continuation (:mod:`ttbis_core.line.continuation`): the
+    wheel's rail moves with the line's end node through the transfer ``t(d)`` (``d`` the
+    distance past the end), in series with the flexibility ``f(d)`` of the continuation
+    held at that node and of its element. Beyond the tabulated bays the transfer has
+    decayed to rounding and the last bay's flexibility repeats.
+
+    Parameters
+    ----------
+    x : float
+        Wheel position (m), outside ``mesh.x[0]..mesh.x[-1]``.
+    side : int
+        0 right, 1 left.
+    mesh : Mesh
+        Its continuations (``beyond_*``).
+    dofs : numpy.ndarray
+        Receives 4 line DOFs (the end node's deflection and rotation, then 0, 0).
+    shape : numpy.ndarray
+        Receives their 4 weights (the transfer; 0, 0).
+
+    Returns
+    -------
+    float
+        ``f`` (m/N).
+    """
+    xs = mesh.x
+    ne = xs.size - 1
+    end = 1 if x >= xs[ne] else 0
+    d = x - xs[ne] if end == 1 else xs[0] - x
+    h = mesh.beyond_length[end]
+    n = mesh.beyond_transfer.shape[1]
+    per_bay = mesh.beyond_per_bay
+    e = int(d / h)
+    xi = d / h - e
+    far = e >= n
+    if far:
+        e = n - per_bay + (e - n) % per_bay
+    node = ne - 1 if end == 1 else 0
+    first = 2 if end == 1 else 0
+    dofs[0], dofs[1], dofs[2], dofs[3] = (
+        mesh.dofs[side, node, first],
+        mesh.dofs[side, node, first + 1],
+        0,
+        0,
+    )
+    sign = 1.0 if end == 1 else -1.0  # the slope along d is -theta at the start
+    if far:
+        shape[0], shape[1] = 0.0, 0.0
+    else:
+        shape[0] = _polynomial(mesh.beyond_transfer[end, e, 0], xi)
+        shape[1] = sign * _polynomial(mesh.beyond_transfer[end, e, 1], xi)
+    shape[2], shape[3] = 0.0, 0.0
+    own = flexibility(xi, h, mesh.rail_EI, mesh.rail_kGA)
+    return _polynomial(mesh.beyond_flexibility[end, e], xi) + own
+
+
+@njit(cache=True)
 def locate(t, mesh, wheels, speed, active, dofs, shape, on, beta):
     """Where every wheel is at ``t``: its rail element's DOFs, shape functions, flexibility.
 
@@ -286,19 +364,24 @@ def locate(t, mesh, wheels, speed, active, dofs, shape, on, beta):
     shape : numpy.ndarray
         Receives ``(wheels, 4)`` shape function values.
     on : numpy.ndarray
-        Receives whether each wheel is on the line (bool); off it, the rail is rigid.
+        Receives whether each wheel's rail moves with the line's DOFs (bool): on the line,
+        or beyond it on the continuation (:func:`beyond`); else the rail is rigid.
     beta : numpy.ndarray
-        Receives the flexibility of the clamped element under each wheel (m/N; 0 off the
-        line), :func:`ttbis_core.coupled.bubble.flexibility`.
+        Receives the flexibility in series under each wheel (m/N): the clamped element's
+        on the line (:func:`ttbis_core.coupled.bubble.flexibility`), the continuation's
+        beyond it, 0 on rigid ground.
     """
     xs = mesh.x
     ne = xs.size - 1
     for c in range(wheels.x0.size):
         x = wheels.x0[c] + speed * t
         inside = x > xs[0] and x < xs[ne]
-        on[c] = inside
+        on[c] = inside or mesh.beyond_per_bay > 0
         beta[c] = 0.0
         if not inside:
+            if mesh.beyond_per_bay > 0:
+                beta[c] = beyond(x, wheels.side[c], mesh, dofs[c], shape[c])
+                continue
             for i in range(4):
                 dofs[c, i] = 0
                 shape[c, i] = 0.0

@@ -60,7 +60,7 @@ from ..registry import model_part
 from ..vehicles import SIDES, train_length
 from . import band
 from .bubble import flexibilities
-from .stepper import Extras, Mesh, Operators, Wheels
+from .stepper import Extras, Mesh, Operators, Wheels, beyond
 
 if TYPE_CHECKING:
     from ..params import Scenario
@@ -176,6 +176,43 @@ def rail_mesh(line, rank: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarra
     dofs = rank[np.stack([t[0] for t in tables])]
     coef = np.stack([t[1] for t in tables])
     return x, dofs, coef
+
+
+def beyond_tables(line) -> tuple[np.ndarray, np.ndarray, np.ndarray, int]:
+    """The line's continuations stacked for the compiled step (empty: rigid ground beyond).
+
+    Parameters
+    ----------
+    line : ttbis_core.line.Line
+        The line (``line.continuations`` with ``rail_ends = "track"``).
+
+    Returns
+    -------
+    tuple
+        ``(transfer (2, elements, 2, 4), flexibility (2, elements, 7), length (2,),
+        per_bay)`` as :class:`~ttbis_core.coupled.stepper.Mesh` takes them, start then end.
+    """
+    ends = line.continuations
+    if ends is None:
+        return np.zeros((2, 0, 2, 4)), np.zeros((2, 0, 7)), np.ones(2), 0
+    n = min(e.transfer.shape[0] for e in ends)
+    transfer = np.stack([e.transfer[:n] for e in ends])
+    flexibility = np.stack([e.flexibility[:n] for e in ends])
+    return transfer, flexibility, np.array([e.length for e in ends]), int(ends[0].per_bay)
+
+
+def _smooth_beyond(start, dx, r, dr, ends, ramp):
+    """The profiles faded out beyond the line's ends over ``ramp`` (the fade-in's length).
+
+    The track beyond the line is modelled statically (:mod:`ttbis_core.line.continuation`):
+    massless and undamped, it would ring under an irregularity; smooth there, it carries
+    the wheels that leave the line (or have yet to roll onto it) at their static loads.
+    """
+    x = start + dx * np.arange(r.shape[1])
+    w_start, dw_start = irr_mod.fade(x - (ends[0] - ramp), ramp)
+    w_end, dw_end = irr_mod.fade(ends[1] + ramp - x, ramp)
+    w, dw = w_start * w_end, dw_start * w_end - w_start * dw_end
+    return w * r, w * dr + dw * r
 
 
 def side_order(line) -> np.ndarray:
@@ -304,6 +341,8 @@ class CoupledSystem:
         The line.
     mesh_x, mesh_dofs, mesh_coef : numpy.ndarray
         The rails' elements (see :func:`rail_mesh`).
+    beyond : tuple
+        The track beyond the line's ends for the compiled step (:func:`beyond_tables`).
     profile : ttbis_core.layouts.Profile
         The sampled irregularity, the rails' lateral profiles included.
     lateral_loads : scipy.sparse.csr_matrix
@@ -369,6 +408,7 @@ class CoupledSystem:
         self._contacts()
         self._lateral_terms()
         self.mesh_x, self.mesh_dofs, self.mesh_coef = rail_mesh(self.line, self.rank)
+        self.beyond = beyond_tables(self.line)
         tick = self._lap("rail shapes", tick)
         self.y0 = self._statics()
         tick = self._lap("statics", tick)
@@ -486,10 +526,35 @@ class CoupledSystem:
             if x_nodes[0] < x < x_nodes[-1]:
                 dofs, N, _ = self.line.rail_shape(SIDES[c.side][0], x)
                 dofs = self.rank[dofs]
-                rows += list(dofs)
-                cols += [j] * len(dofs)
-                vals += list(-np.asarray(N, dtype=float))
+            elif self.beyond[3] > 0:  # on the track beyond the line
+                dofs, N = self._beyond(x, c.side)[:2]
+            else:
+                continue
+            rows += list(dofs)
+            cols += [j] * len(dofs)
+            vals += list(-np.asarray(N, dtype=float))
         return sparse.csr_matrix((vals, (rows, cols)), shape=(self.n, len(self.contacts)))
+
+    def _beyond(self, x: float, side: int) -> tuple[np.ndarray, np.ndarray, float]:
+        """A wheel's line DOFs, weights and flexibility beyond the line (:func:`.beyond`)."""
+        mesh = self._mesh(np.zeros(0, dtype=np.int64), 0)
+        dofs, shape = np.zeros(4, dtype=np.int64), np.zeros(4)
+        f = beyond(float(x), int(side), mesh, dofs, shape)
+        return dofs, shape, f
+
+    def _mesh(self, index: np.ndarray, window: int) -> Mesh:
+        """The compiled step's :class:`~ttbis_core.coupled.stepper.Mesh`."""
+        kGA = self.line.rail_shear_rigidity
+        return Mesh(
+            self.mesh_x,
+            self.mesh_dofs,
+            self.mesh_coef,
+            index,
+            window,
+            float(self.spec.rail_EI),
+            0.0 if kGA is None else float(kGA),
+            *self.beyond,
+        )
 
     def roughness(self, t: float) -> np.ndarray:
         """The irregularity under every wheel at ``t`` (m).
@@ -545,7 +610,8 @@ class CoupledSystem:
         Returns
         -------
         numpy.ndarray
-            One value per contact, 0 off the line (:mod:`ttbis_core.coupled.bubble`).
+            One value per contact (:mod:`ttbis_core.coupled.bubble`); beyond the line the
+            continuation's (:func:`~ttbis_core.coupled.stepper.beyond`), 0 on rigid ground.
         """
         x_nodes = self.mesh_x
         kGA = self.line.rail_shear_rigidity
@@ -556,6 +622,8 @@ class CoupledSystem:
                 e = min(int(np.searchsorted(x_nodes, x, side="right")) - 1, x_nodes.size - 2)
                 length = x_nodes[e + 1] - x_nodes[e]
                 out[j] = flexibilities((x - x_nodes[e]) / length, length, self.spec.rail_EI, kGA)
+            elif self.beyond[3] > 0:
+                out[j] = self._beyond(x, c.side)[2]
         return out
 
     def contact_laws(self, t: float) -> tuple[np.ndarray, np.ndarray]:
@@ -629,6 +697,8 @@ class CoupledSystem:
             start, dx, r, dr = irr_mod.sampled(
                 irr, min(c.x0 for c in self.contacts) - 1.0, end, lateral=lateral
             )
+            if self.beyond[3] > 0:  # the track beyond the line is smooth (its fade-out)
+                r, dr = _smooth_beyond(start, dx, r, dr, self.mesh_x[[0, -1]], irr.ramp)
             # copies: the same (writable) array type with or without lateral profiles
             ry, dry = (np.array(r[2:]), np.array(dr[2:])) if lateral else (0 * r, 0 * r)
             on = bool(np.any(ry)) and self.lateral_loads.nnz > 0
@@ -812,16 +882,7 @@ class CoupledSystem:
             vehicle.pivots,
             vehicle.lower,
         )
-        kGA = self.line.rail_shear_rigidity
-        mesh = Mesh(
-            self.mesh_x,
-            self.mesh_dofs,
-            self.mesh_coef,
-            index,
-            window,
-            float(self.spec.rail_EI),
-            0.0 if kGA is None else float(kGA),
-        )
+        mesh = self._mesh(index, window)
         cs = self.contacts
         e_ptr = np.cumsum([0] + [len(c.e) for c in cs]).astype(np.int64)
         wheels = Wheels(

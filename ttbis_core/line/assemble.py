@@ -31,6 +31,7 @@ import numpy as np
 import scipy.sparse as sp
 
 from ..errors import ParameterError
+from .continuation import flipped, line_ends
 from .elements import element_matrices
 from .mesh import SIDES, Mesh, build_mesh
 from .spec import LineSpec
@@ -294,7 +295,9 @@ def assemble(spec: LineSpec) -> tuple[Mesh, dict]:
         The numbering.
     matrices : dict
         ``"K"``, ``"M"``, ``"C"``: CSR matrices of size ``n + held points`` (DOFs first);
-        ``"r"``: :func:`translation_vector`.
+        ``"r"``: :func:`translation_vector`; ``"continuations"``: the track beyond the start
+        and the end (:func:`ttbis_core.line.continuation.line_ends`) with
+        ``rail_ends = "track"``, else None.
     """
     mesh = build_mesh(spec)
     blocks = Blocks()
@@ -303,7 +306,21 @@ def assemble(spec: LineSpec) -> tuple[Mesh, dict]:
         _add_layers(blocks, spec, mesh, side)
         if spec.spans:
             _add_girder(blocks, spec, mesh, s, side)
+    ends = None
+    if spec.rail_ends == "track":
+        ends = line_ends(spec, mesh.sleeper_x, subgrade_stiffness(spec, mesh.sleeper_x[[0, -1]]))
+        _add_rail_ends(blocks, mesh, ends)
     size = mesh.n + len(mesh.fixed_names)
     matrices = {which: blocks.matrix(which, size, mesh.n) for which in ("K", "M", "C")}
     matrices["r"] = translation_vector(mesh)
+    matrices["continuations"] = ends
     return mesh, matrices
+
+
+def _add_rail_ends(blocks: Blocks, mesh: Mesh, ends) -> None:
+    """The track beyond each rail end, condensed on the end node (:mod:`.continuation`)."""
+    start, end = ends
+    for side in SIDES:
+        d = mesh.rail_dofs[side]
+        blocks.add(d[:1], K=flipped(start.stiffness)[None])
+        blocks.add(d[-1:], K=end.stiffness[None])

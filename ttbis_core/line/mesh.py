@@ -25,6 +25,8 @@ from ..errors import ParameterError
 from .spec import SPACING_TOLERANCE, LineSpec
 
 SIDES = ("right", "left")
+#: the rail ends whose deflection is held (``clamped`` holds the slope too)
+HELD_ENDS = ("hinged", "clamped")
 
 # the order of the DOFs within one x-station (side 0 right, 1 left)
 _RAIL_W, _RAIL_T, _SLEEPER, _BALLAST, _GIRDER_W, _GIRDER_T_END, _GIRDER_T_START = (
@@ -223,13 +225,16 @@ def build_mesh(spec: LineSpec) -> Mesh:
 def _request_side(spec, numbering, s, side, x_nodes, sleeper_x, sleeper_span) -> dict:
     """Request the DOFs and held points of one side; returns their handles."""
     h: dict = {}
-    hinged = spec.rail_ends == "hinged"
-    w_x = x_nodes[1:-1] if hinged else x_nodes
-    h["rail_w"] = numbering.add(w_x, _RAIL_W + _RAIL_STEP * s)
-    h["rail_t"] = numbering.add(x_nodes, _RAIL_T + _RAIL_STEP * s)
-    if hinged:
+    held = spec.rail_ends in HELD_ENDS
+    clamped = spec.rail_ends == "clamped"
+    h["rail_w"] = numbering.add(x_nodes[1:-1] if held else x_nodes, _RAIL_W + _RAIL_STEP * s)
+    h["rail_t"] = numbering.add(x_nodes[1:-1] if clamped else x_nodes, _RAIL_T + _RAIL_STEP * s)
+    if held:
         ends = [f"rail.{side}.start", f"rail.{side}.end"]
         h["rail_ends"] = numbering.add(x_nodes[[0, -1]], _RAIL_W + _RAIL_STEP * s, ends)
+    if clamped:
+        ends = [f"rail.{side}.start.rotation", f"rail.{side}.end.rotation"]
+        h["rail_t_ends"] = numbering.add(x_nodes[[0, -1]], _RAIL_T + _RAIL_STEP * s, ends)
     h["sleeper"] = numbering.add(sleeper_x, _SLEEPER + _LAYER_STEP * s)
     h["ballast"] = numbering.add(sleeper_x, _BALLAST + _LAYER_STEP * s)
     ground = np.flatnonzero((sleeper_x < 0) | (sleeper_x > spec.bridge_length) | (spec.spans == 0))
@@ -260,14 +265,14 @@ def _collect(spec, handles, numbers, n, names, x_nodes, sleeper_x, sleeper_span)
     """Gather the numbers of every side into the :class:`Mesh`."""
     rail, sleeper, ballast, support = {}, {}, {}, {}
     g_elements, g_x, g_length, g_dofs = {}, {}, {}, {}
-    hinged = spec.rail_ends == "hinged"
     for side in SIDES:
         h = handles[side]
-        w = numbers[h["rail_w"]]
-        if hinged:
-            start, end = numbers[h["rail_ends"]]
-            w = np.concatenate([[start], w, [end]])
-        rail[side] = np.column_stack([w, numbers[h["rail_t"]]])
+        w, t = numbers[h["rail_w"]], numbers[h["rail_t"]]
+        if spec.rail_ends in HELD_ENDS:
+            w = np.concatenate([numbers[h["rail_ends"]][:1], w, numbers[h["rail_ends"]][1:]])
+        if spec.rail_ends == "clamped":
+            t = np.concatenate([numbers[h["rail_t_ends"]][:1], t, numbers[h["rail_t_ends"]][1:]])
+        rail[side] = np.column_stack([w, t])
         sleeper[side] = numbers[h["sleeper"]]
         ballast[side] = numbers[h["ballast"]]
         under = np.empty(sleeper_x.size, dtype=np.int64)

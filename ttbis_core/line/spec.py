@@ -113,8 +113,10 @@ class LineSpec(Params):
         typical=(0.0, 0.1),
     )
     rail_ends: str = choice(
-        ("free", "hinged"),
-        doc="rail ends at the ends of the line: free, or hinged (deflection held)",
+        ("free", "hinged", "clamped", "track"),
+        doc="rail ends at the ends of the line: free, hinged (deflection held), clamped "
+        "(deflection and slope held) or track (joined to the track that goes on beyond, "
+        "condensed statically: :mod:`ttbis_core.line.continuation`)",
         default="free",
     )
     kp: float = _LAYERS["kp"]

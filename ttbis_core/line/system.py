@@ -70,6 +70,9 @@ class Line:
     fixed_names : tuple of str
         Names of the held points (see :class:`~ttbis_core.line.mesh.Mesh`), in the order of
         :attr:`R`'s rows.
+    continuations : tuple of Continuation or None
+        With ``rail_ends = "track"``, the track beyond the start and the end, condensed on
+        the rail end nodes (:mod:`ttbis_core.line.continuation`); else None.
     R : scipy.sparse.csr_matrix
         ``(held points, n)``: the force on each held point (compression positive) is ``R @ u``
         for the deflections ``u``, plus the loads that go straight into it
@@ -100,6 +103,7 @@ class Line:
         self.ballast_dofs = mesh.ballast_dofs
         self.girder_dofs = mesh.girder_dofs
         self.fixed_names = mesh.fixed_names
+        self.continuations = full["continuations"]
         self._element_table: dict = {}
 
     # ------------------------------------------------------------------ shapes

@@ -28,9 +28,6 @@ if TYPE_CHECKING:
     from ..line import LineSpec
     from ..params import Scenario
 
-#: the rails at the ends of the line: hinged (deflection held), so that a wheel that rolls
-#: onto the line from the rigid ground beyond it, or off it, meets no step in the rail
-RAIL_ENDS = "hinged"
 #: the bridge kinds the discrete track can be laid on
 BRIDGES = ("two-beams",)
 #: the vehicle kinds besides the 3-D cars that can ride it: their axles on both rails
@@ -146,7 +143,7 @@ class DiscreteTrackPart(Part):
         Returns
         -------
         LineSpec
-            Rails hinged at the line's ends (:data:`RAIL_ENDS`), the girders right then left.
+            The rails' ends as ``track.rail_ends``, the girders right then left.
         """
         from dataclasses import replace
 
@@ -171,7 +168,7 @@ class DiscreteTrackPart(Part):
             rail_mu=rail.mu,
             rail_kGA=track.rail_kGA if track.rail_theory == "timoshenko" else None,
             rail_damping=rail.damping,
-            rail_ends=RAIL_ENDS,
+            rail_ends=track.rail_ends,
             kp=track.kp,
             cp=track.cp,
             ms=track.ms,
