@@ -8,9 +8,10 @@
 #
 # **Model variant.** The case `viaduct` lightened for a quick sweep: three simply supported
 # spans of 25 m (the case has five), six of the paper's cars (`D` = 25.16 m), 10 m of track on
-# embankment each side (the cars behind it start on the track beyond the line's start and roll
-# onto the line), smooth rails, one rail element per sleeper spacing and a step of 5e-4 s (the girders'
-# low-frequency response; the contact forces are not converged at these settings).
+# embankment each side (the cars behind it start on the track beyond the line's start and
+# roll onto the line), smooth rails, one rail element per sleeper spacing and a step of
+# 5e-4 s (the girders' low-frequency response; the contact forces are not converged at these
+# settings).
 
 # %%
 # %matplotlib inline
