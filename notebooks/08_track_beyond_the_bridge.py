@@ -15,7 +15,8 @@
 
 # %%
 # %matplotlib inline
-from ttbis_core import discrete_plot, discrete_study, notebook
+from ttbis_core import convergence, discrete_plot, discrete_study, notebook
+from ttbis_core.cases import load_case
 
 session = notebook.setup()
 
@@ -95,6 +96,32 @@ discrete_study.lateral_table(lateral).round(3)
 # bridge onto the rigid exit, where its vertical forces jump.
 
 # %% [markdown]
+# ## Where the line ends: the track beyond it
+#
+# The line is 110 m long; the issue's benchmark passage of 1.6 s runs every wheel off the
+# end of the exit track after 1.02 s. By default the rails end on the track that goes on
+# beyond, condensed statically (`track.rail_ends = "track"`), and the wheels ride it past
+# the end, smooth there. The older variants put rigid ground beyond the line, with the rails
+# hinged or clamped at its ends. Wheel loads (kN) before the first axle is 5 m from the end
+# and after:
+
+# %%
+discrete_study.line_ends_table().round(1)
+
+# %% [markdown]
+# **Reading.** On rigid ground the wheels hit the line's end: the loads jump to twice the
+# largest on the line and go tensile, a boundary of the model rather than of the track, and
+# the run says it is not converged. On the condensed track they roll off as on the line.
+# Is the default passage converged? The same run at half and a quarter of the step and with
+# four times the rail elements (`ttbis_core.convergence`, command `converge`):
+
+# %%
+check = convergence.check_convergence(
+    load_case("discrete", {"duration": 1.2 if session.test else 1.6})
+)
+print("\n".join(check.summary()))
+
+# %% [markdown]
 # ## What we learned
 #
 # * For the car body and the girders the paper's track model is adequate: local track
@@ -111,5 +138,9 @@ discrete_study.lateral_table(lateral).round(3)
 # * The standard track spectra run on the discrete track too (laterally rigid rails): the car
 #   body's lateral response is the paper model's within a few per cent, and so are the wheels'
 #   lateral forces on the span; only the bridge ends differ.
+# * Where the modelled line ends, the track must go on: a wheel that rolls onto rigid ground
+#   beyond it meets an artificial step (-147 to 280 kN), which the condensed track beyond
+#   the line removes (10 to 135 kN); the 1.6 s passage is then converged to 0.4 % of every
+#   channel's peak at the default step and mesh.
 # * The ballast force under the most loaded sleeper (42 kN at 300 km/h, 57 kN at 360 km/h) is
 #   a result of its own, which the paper's smeared layers cannot give.

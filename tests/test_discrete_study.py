@@ -45,3 +45,13 @@ def test_on_the_span_the_wheels_lateral_forces_agree(lateral):
     expected = lateral_forces[window.to_numpy()].max().max() / 1e3
     assert on_span["discrete"] == pytest.approx(expected, rel=1e-12)
     assert np.isfinite(table.to_numpy()).all()
+
+
+def test_the_line_ends_table_compares_the_rail_end_variants():
+    table = discrete_study.line_ends_table(duration=1.2)
+    assert list(table.index) == list(discrete_study.RAIL_ENDS)
+    assert (table["crossings"] == 4).all()  # the front bogie has rolled off by 1.2 s
+    assert not table.loc["track", "warned"] and table.loc[["hinged", "clamped"], "warned"].all()
+    assert table.loc["track", "after_min"] > 0.0  # 10 kN
+    assert table.loc["track", "after_max"] < 1.1 * table.loc["track", "on_line_max"]
+    assert (table.loc[["hinged", "clamped"], "after_min"] < 0.0).all()  # -143 / -78 kN

@@ -324,3 +324,50 @@ def viaduct_sweep(
     table = pd.DataFrame.from_dict(rows, orient="index")
     table.index.name = "speed"
     return table
+
+
+#: the rail end variants :func:`line_ends_table` compares, the default first
+RAIL_ENDS = ("track", "hinged", "clamped")
+
+
+def line_ends_table(
+    duration: float = 1.6, overrides: Mapping[str, object] | None = None
+) -> pd.DataFrame:
+    """The wheel loads of the case ``discrete`` as its wheels roll off the line's end.
+
+    The issue's benchmark passage (1.6 s) runs every wheel off the end of the exit track
+    after 1.02 s. Each variant of ``track.rail_ends``: the condensed track beyond the line
+    (``track``, the default), or rigid ground beyond with the rails hinged or clamped.
+
+    Parameters
+    ----------
+    duration : float
+        Run time (s); the first axle reaches the line's end at 1.02 s.
+    overrides : mapping, optional
+        Applied to the case ``discrete``.
+
+    Returns
+    -------
+    pandas.DataFrame
+        Index ``rail_ends``; columns ``crossings`` (wheels that roll off), ``on_line_max``
+        (kN, the largest wheel load before the first axle is within 5 m of the end),
+        ``after_min`` and ``after_max`` (kN, from then on) and ``warned`` (whether the run
+        says it is not converged: rigid ground beyond).
+    """
+    rows = {}
+    for ends in RAIL_ENDS:
+        sc = load_case("discrete", {**dict(overrides or {}), "duration": duration})
+        result = _quiet(with_overrides(sc, {"track.rail_ends": ends}))
+        loads = result.frame.filter(regex=WHEEL_LOADS) / 1e3
+        near = result.info["t_leave"] - 5.0 / sc.speed
+        before, after = loads[loads.index < near], loads[loads.index >= near]
+        rows[ends] = {
+            "crossings": len(result.info["line_end_crossings"]),
+            "on_line_max": before.max().max(),
+            "after_min": after.min().min(),
+            "after_max": after.max().max(),
+            "warned": not result.info["converged"],
+        }
+    table = pd.DataFrame.from_dict(rows, orient="index")
+    table.index.name = "rail_ends"
+    return table
