@@ -1,9 +1,9 @@
 """What every subcommand shares: exit statuses, ``NAME=VALUE`` options, ``--out`` checks.
 
 :mod:`ttbis_core.cli` applies the exit-status policy; the subcommands defined in their own
-modules (``assess_cli``, ``profile_cli``, ``indices_cli``, ``deck_acceleration_cli``)
-declare and read their options with these functions, so that every subcommand parses and
-refuses its input the same way.
+modules (``assess_cli``, ``profile_cli``, ``indices_cli``, ``deck_acceleration_cli``,
+``convergence_cli``) declare and read their options with these functions, so that every
+subcommand parses and refuses its input the same way.
 """
 
 from __future__ import annotations

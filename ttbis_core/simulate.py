@@ -458,8 +458,11 @@ def line_end_crossings(system, duration: float) -> list[tuple[str, float, str]]:
     and they converge with neither step nor mesh. Measured on the case ``discrete`` run for
     1.6 s (every wheel rolls off the hinged rails' end): contact forces up to 280 kN
     (128 kN on the line), a tensile -147 kN, and 3.1 % of their peak off at a quarter of the
-    step; with ``track.rail_ends = "clamped"`` 227 kN and -78 kN, still 2.6 % off. Prescribed
-    moving forces (load trains) have no contact stiffness and are not counted.
+    step; with ``track.rail_ends = "clamped"`` 227 kN and -78 kN, still 2.6 % off. With the
+    default ``track.rail_ends = "track"`` the track goes on beyond the line
+    (:mod:`ttbis_core.line.continuation`) and the same passage is converged (0.38 %): its
+    crossings are listed and not warned of. Prescribed moving forces (load trains) have no
+    contact stiffness and are not counted.
 
     Parameters
     ----------
@@ -726,7 +729,10 @@ def simulate(scenario: Scenario, history: bool = True, max_seconds: float | None
         load and ``result.info["rk4_limit_at_peak"]`` the RK4 step limit with the Hertz
         stiffness at that force (both None for linear contacts), and
         ``result.info["growth_rate"]`` the largest real part of the system's eigenvalues
-        with the creep model (:func:`check_growth`; None otherwise).
+        with the creep model (:func:`check_growth`; None otherwise). On the discrete track
+        ``result.info["line_end_crossings"]`` lists the wheels that roll onto or off the
+        line (:func:`line_end_crossings`); onto rigid ground beyond it (``track.rail_ends``
+        hinged or clamped) the run warns and ``result.info["converged"]`` is False.
 
     Raises
     ------
