@@ -139,8 +139,8 @@ print("\n".join(check.summary()))
 #   body's lateral response is the paper model's within a few per cent, and so are the wheels'
 #   lateral forces on the span; only the bridge ends differ.
 # * Where the modelled line ends, the track must go on: a wheel that rolls onto rigid ground
-#   beyond it meets an artificial step (-147 to 280 kN), which the condensed track beyond
-#   the line removes (10 to 135 kN); the 1.6 s passage is then converged to 0.4 % of every
-#   channel's peak at the default step and mesh.
+#   beyond it meets an artificial step (loads from -143 to 280 kN in the stored history),
+#   which the condensed track beyond the line removes (10 to 135 kN); the 1.6 s passage is
+#   then converged to 0.4 % of every channel's peak at the default step and mesh.
 # * The ballast force under the most loaded sleeper (42 kN at 300 km/h, 57 kN at 360 km/h) is
 #   a result of its own, which the paper's smeared layers cannot give.
