@@ -497,10 +497,12 @@ def _check_line_ends(system, scenario, info):
         return
     info["converged"] = False
     name, t, how = crossings[0]
-    ways = " or ".join(dict.fromkeys(c[2] for c in crossings))
+    kinds = {c[2] for c in crossings}
+    crossing = {"off": "rolls off the line onto", "onto": "rolls onto the line from"}
+    what = crossing[how] if len(kinds) == 1 else "rolls onto or off the line, with"
     warnings.warn(
-        f"{len(crossings)} time(s) a wheel rolls {ways} the line from the rigid ground beyond "
-        f"its ends (first {name}, {how} at t = {t:.3g} s): the contact forces and wheelset "
+        f"{len(crossings)} time(s) a wheel {what} the rigid ground beyond its ends "
+        f"(first {name}, {how} at t = {t:.3g} s): the contact forces and wheelset "
         "accelerations of those crossings are set by the truncated "
         "line, not by the track, and do not converge (info['line_end_crossings']); lengthen "
         "track.approach or shorten duration to keep every wheel on the line",
