@@ -47,3 +47,26 @@ def test_the_first_resonance_speed_is_n0_d():
     length = 3 * 25.0 + 10.0 + train_length(sc.vehicle)  # until the last axle leaves
     at, below, above = (_peak(f * resonance, length) for f in (1.0, 0.8, 1.2))
     assert at > 2.0 * max(below, above)  # measured 5.97 against 1.53 and 2.23 m/s^2
+
+
+def test_every_span_reports_its_rail_sleeper_and_girder_at_mid_span():
+    """Rail, sleeper and girder deflection at each span's mid-span, as the issue asks.
+
+    With a wheelset standing over a span's mid-span the layers under it are compressed: the
+    rail deflects more than its sleeper, the sleeper more than the girder.
+    """
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        result = tt.simulate(tt.load_case("viaduct", {**BASE, "duration": 1.2, "output_every": 1}))
+    frame, sc = result.frame, result.scenario
+    for side in ("right", "left"):
+        for part in ("rail", "sleeper", "bridge"):
+            assert frame[f"{part}.{side}.span1.mid"].equals(frame[f"{part}.{side}.mid"])
+    first_axle = frame["position"]
+    for j in range(1, sc.bridge.spans + 1):
+        mid = (j - 0.5) * sc.bridge.length
+        at = (first_axle - mid).abs().idxmin()  # the first wheelset over mid-span j
+        rail, sleeper, girder = (
+            frame.at[at, f"{p}.right.span{j}.mid"] for p in ("rail", "sleeper", "bridge")
+        )
+        assert rail > sleeper > girder > 0.0, (j, rail, sleeper, girder)

@@ -790,10 +790,10 @@ class CoupledSystem:
                 )
             )
             for j in range(1, spans + 1):
-                name = f"bridge.{side}.span{j}.mid"
-                out.append(
-                    (name, Channel(name, "m", f"{side} girder midpoint, span {j}", "displacement"))
-                )
+                for part, what in (("rail", "rail"), ("sleeper", "sleeper"), ("bridge", "girder")):
+                    name = f"{part}.{side}.span{j}.mid"
+                    label = f"{side} {what} midpoint, span {j}"
+                    out.append((name, Channel(name, "m", label, "displacement")))
         return out
 
     def _group_rows(self):
