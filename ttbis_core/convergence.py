@@ -6,9 +6,11 @@ step) is only checked against rules of thumb (:func:`ttbis_core.simulate.discret
 and the RK4 accuracy step). :func:`check_convergence` measures it instead:
 
 * the step: the scenario at ``dt``, ``dt / 2`` and ``dt / 4`` (the history stored at the
-  same times). Each channel's difference is ``max_t |y_dt - y_dt/4|`` over the finest run's
-  peak, and its observed order ``log2(|y_dt - y_dt/2| / |y_dt/2 - y_dt/4|)``: about 2 for
-  Newmark (the discrete track), 4 for RK4 (the paper's model) where the step rules the error;
+  same times, every ``output_every`` steps of the scenario: a finer ``output_every`` checks
+  more of each history). Each channel's difference is ``max_t |y_dt - y_dt/4|`` over the
+  finest run's largest stored ``|y|``, and its observed order
+  ``log2(|y_dt - y_dt/2| / |y_dt/2 - y_dt/4|)``: about 2 for Newmark (the discrete track),
+  4 for RK4 (the paper's model) where the step rules the error;
 * the mesh (discrete track only): ``track.elements_per_spacing`` four times finer, the
   difference measured the same way. The paper's model keeps its modes: they are part of its
   definition (its rails end at the abutments and its contact forces do not converge as modes
@@ -54,7 +56,8 @@ class ConvergenceCheck:
     Attributes
     ----------
     table : pandas.DataFrame
-        One row per channel: ``quantity``, ``unit``, ``peak`` (of the finest-step run),
+        One row per channel: ``quantity``, ``unit``, ``peak`` (the largest stored ``|y|`` of
+        the finest-step run),
         ``step`` (the difference against a quarter of the step, of that peak), ``order``
         (the observed order of the step's error; NaN where the differences are at
         rounding), ``mesh`` (the difference against four times the elements, NaN on the
