@@ -354,9 +354,9 @@ def line_ends_table(
         ``after_min`` and ``after_max`` (kN, from then on) and ``warned`` (whether the run
         says it is not converged: rigid ground beyond).
     """
+    sc = load_case("discrete", {**dict(overrides or {}), "duration": duration})
     rows = {}
     for ends in RAIL_ENDS:
-        sc = load_case("discrete", {**dict(overrides or {}), "duration": duration})
         result = _quiet(with_overrides(sc, {"track.rail_ends": ends}))
         loads = result.frame.filter(regex=WHEEL_LOADS) / 1e3
         near = result.info["t_leave"] - 5.0 / sc.speed

@@ -409,6 +409,7 @@ class CoupledSystem:
         self._lateral_terms()
         self.mesh_x, self.mesh_dofs, self.mesh_coef = rail_mesh(self.line, self.rank)
         self.beyond = beyond_tables(self.line)
+        self._beyond_mesh = None
         tick = self._lap("rail shapes", tick)
         self.y0 = self._statics()
         tick = self._lap("statics", tick)
@@ -537,9 +538,10 @@ class CoupledSystem:
 
     def _beyond(self, x: float, side: int) -> tuple[np.ndarray, np.ndarray, float]:
         """A wheel's line DOFs, weights and flexibility beyond the line (:func:`.beyond`)."""
-        mesh = self._mesh(np.zeros(0, dtype=np.int64), 0)
+        if self._beyond_mesh is None:  # built once: the compiled call unboxes it each time
+            self._beyond_mesh = self._mesh(np.zeros(0, dtype=np.int64), 0)
         dofs, shape = np.zeros(4, dtype=np.int64), np.zeros(4)
-        f = beyond(float(x), int(side), mesh, dofs, shape)
+        f = beyond(float(x), int(side), self._beyond_mesh, dofs, shape)
         return dofs, shape, f
 
     def _mesh(self, index: np.ndarray, window: int) -> Mesh:
