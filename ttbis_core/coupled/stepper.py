@@ -52,12 +52,17 @@ the vehicle's solve and the wheels' system about 1 us; about 28 us in all (50 us
 these changes). So the line's
 solve is generated for its half-bandwidth with the entries in flight in registers and the
 two uncoupled sides interleaved (:func:`ttbis_core.coupled.band.split_solver`), ``M``
-and ``C`` are read in pairs in one pass, the update's loop writes the next step's
-inertia and damping arguments as two contiguous vectors (it vectorises), inner loops run
+and ``C`` are read in pairs in one pass, and so are the rows of the line's two mirror
+sides (:class:`Products`: one list of columns and four independent sums, where a row
+alone is two chains of about five dependent additions; 13 us against 18 us for the
+products of the case ``discrete`` at 2 elements, 44 us against 59 us for the viaduct's,
+best of 7 interleaved rounds), the update's loop writes the next step's inertia and damping
+arguments in that layout (:func:`_arguments`), inner loops run
 over array views (no negative-index checks), and the wheels' system is solved by a
 Cholesky on the envelope of its lower triangle (a long train's wheels couple only with
-their neighbours) and the vehicle's correction on each row's non-zero wheels. The
-products are now the largest part; they read their entries from memory and do not
+their neighbours), the line's part of its entries only between wheels of one side, and
+the vehicle's correction on each row's non-zero wheels. The
+products are still the largest part; they read their entries from memory and do not
 vectorise (a dense-diagonal storage of the band, measured, is no faster).
 """
 
@@ -200,8 +205,8 @@ class Operators(NamedTuple):
     line_split : int
         First row of the line's second uncoupled block (its other side), for
         :func:`ttbis_core.coupled.band.solve_split`.
-    mc_data : numpy.ndarray
-        ``m_data`` and ``c_data`` in pairs (``mc_data[2 p]``, ``mc_data[2 p + 1]``).
+    products : Products
+        ``M`` and ``C`` laid out for the step's products (:func:`product_layout`).
     line_scaled : numpy.ndarray
         The line's factor scaled by its pivots (:func:`ttbis_core.coupled.band.scaled_factor`).
     line_solver : numba.core.ccallback.CFunc
@@ -233,7 +238,7 @@ class Operators(NamedTuple):
     speed: float
     line_inverse_diagonal: np.ndarray
     line_split: int
-    mc_data: np.ndarray
+    products: Products
     line_scaled: np.ndarray
     line_solver: object
     symmetric: bool
@@ -258,21 +263,132 @@ class Extras(NamedTuple):
     row_coef: np.ndarray
 
 
-@njit(cache=True, fastmath=True)
-def _inertia_damping_add(out, f, mc_data, indices, indptr, x, y):
-    """``out = f + M x + C y`` for ``M`` and ``C`` in CSR on one pattern (one pass).
+class Products(NamedTuple):
+    """``M`` and ``C`` for the products ``M x + C y`` of a step, the two sides in pairs.
 
-    ``mc_data`` holds ``M``'s and ``C``'s entries in pairs: one load brings both, and the
-    two sums are separate chains.
+    The line's two sides are mirror blocks: rows ``i`` and ``i + h`` (``h`` = ``pairs``)
+    have the same pattern, columns ``j`` and ``j + h``. A pair of rows is summed in one
+    pass over one list of columns, four independent sums (``M`` and ``C`` of each side)
+    reading one row of ``pair_data`` and one of the arguments ``xy`` (``(h, 4)``: ``x``
+    and ``y`` of row ``j``, then of row ``j + h``). The rows from ``2 h`` on (the vehicle;
+    every row when the sides differ, ``h = 0``) are in compressed rows of their own.
+
+    Attributes
+    ----------
+    pairs : int
+        ``h``: rows ``0..h-1`` paired with ``h..2h-1``.
+    pair_data : numpy.ndarray
+        ``(nnz, 4)``: ``M`` and ``C`` of row ``i``, then of row ``i + h``, along the
+        pattern of rows ``0..h-1``.
+    pair_indices, pair_indptr : numpy.ndarray
+        That pattern (columns below ``h``; int64).
+    rest_data : numpy.ndarray
+        ``(nnz, 2)``: ``M`` and ``C`` of rows ``2 h..n-1``.
+    rest_indices, rest_indptr : numpy.ndarray
+        Their pattern, rows and columns counted from ``2 h`` (int64).
     """
-    for i in range(indptr.size - 1):
-        sm = f[i]
-        sc = 0.0
+
+    pairs: int
+    pair_data: np.ndarray
+    pair_indices: np.ndarray
+    pair_indptr: np.ndarray
+    rest_data: np.ndarray
+    rest_indices: np.ndarray
+    rest_indptr: np.ndarray
+
+
+def product_layout(m_data, c_data, indices, indptr, n_line, split):
+    """Lay out ``M`` and ``C`` (CSR on one pattern) for the step's products.
+
+    Parameters
+    ----------
+    m_data, c_data : numpy.ndarray
+        ``M`` and ``C`` on the pattern ``indices``, ``indptr`` (sorted columns).
+    indices, indptr : numpy.ndarray
+        The pattern.
+    n_line : int
+        Line DOFs (they come first).
+    split : int
+        First row of the line's second side.
+
+    Returns
+    -------
+    Products
+        Paired when rows ``0..split-1`` and ``split..n_line-1`` are mirror blocks of
+        ``split`` rows each (columns within their block, the same pattern); else every
+        row in the rest.
+    """
+    h = split
+    paired = 2 * h == n_line and h > 0
+    if paired:
+        first, second = slice(indptr[0], indptr[h]), slice(indptr[h], indptr[2 * h])
+        paired = np.array_equal(np.diff(indptr[: h + 1]), np.diff(indptr[h : 2 * h + 1]))
+        paired = paired and np.array_equal(indices[first] + h, indices[second])
+        paired = paired and (indices[first].size == 0 or indices[first].max() < h)
+    h = h if paired else 0
+    a, b = indptr[0], indptr[h]
+    pair_data = np.stack(
+        [m_data[a:b], c_data[a:b], m_data[b : indptr[2 * h]], c_data[b : indptr[2 * h]]], axis=1
+    )
+    rest = slice(indptr[2 * h], indptr[-1])
+    return Products(
+        h,
+        np.ascontiguousarray(pair_data),
+        np.ascontiguousarray(indices[a:b], dtype=np.int64),
+        np.ascontiguousarray(indptr[: h + 1] - a, dtype=np.int64),
+        np.ascontiguousarray(np.stack([m_data[rest], c_data[rest]], axis=1)),
+        np.ascontiguousarray(indices[rest] - 2 * h, dtype=np.int64),
+        np.ascontiguousarray(indptr[2 * h :] - indptr[2 * h], dtype=np.int64),
+    )
+
+
+@njit(cache=True, fastmath=True)
+def _inertia_damping_add(out, f, products, xy, x, y):
+    """``out = f + M x + C y``, the paired rows then the rest (:class:`Products`).
+
+    ``xy`` holds the paired rows' arguments (``(h, 4)``), ``x`` and ``y`` the rest's (from
+    row ``2 h``). Each sum is its own chain: the four of a pair of rows run side by side.
+    """
+    h = products.pairs
+    data, indices, indptr = products.pair_data, products.pair_indices, products.pair_indptr
+    for i in range(h):
+        s0, s1, s2, s3 = f[i], 0.0, f[i + h], 0.0
         for p in range(indptr[i], indptr[i + 1]):
             j = indices[p]
-            sm += mc_data[2 * p] * x[j]
-            sc += mc_data[2 * p + 1] * y[j]
-        out[i] = sm + sc
+            s0 += data[p, 0] * xy[j, 0]
+            s1 += data[p, 1] * xy[j, 1]
+            s2 += data[p, 2] * xy[j, 2]
+            s3 += data[p, 3] * xy[j, 3]
+        out[i] = s0 + s1
+        out[i + h] = s2 + s3
+    data, indices, indptr = products.rest_data, products.rest_indices, products.rest_indptr
+    for r in range(indptr.size - 1):
+        sm, sc = f[2 * h + r], 0.0
+        for p in range(indptr[r], indptr[r + 1]):
+            j = indices[p]
+            sm += data[p, 0] * x[j]
+            sc += data[p, 1] * y[j]
+        out[2 * h + r] = sm + sc
+
+
+@njit(cache=True)
+def _arguments(y, v, acc, a0, a1, a2, xy, x, z):
+    """The next step's product arguments ``a0 y + a2 v + y''`` and ``a1 y + v``.
+
+    Into ``xy`` (rows ``j`` and ``j + h`` of the paired rows, :class:`Products`) and, for
+    the rest from row ``2 h``, into ``x`` and ``z``.
+    """
+    h = xy.shape[0]
+    for j in range(h):
+        k = j + h
+        xy[j, 0] = a0 * y[j] + a2 * v[j] + acc[j]
+        xy[j, 1] = a1 * y[j] + v[j]
+        xy[j, 2] = a0 * y[k] + a2 * v[k] + acc[k]
+        xy[j, 3] = a1 * y[k] + v[k]
+    for r in range(x.size):
+        i = 2 * h + r
+        x[r] = a0 * y[i] + a2 * v[i] + acc[i]
+        z[r] = a1 * y[i] + v[i]
 
 
 @njit(cache=True)
@@ -513,8 +629,8 @@ def _wheel_matrix(H, g, wheels, wheel_coupling, dofs, shape, U, first, size, kc,
                 H[c, d] = 0.0
                 continue
             h = wheel_coupling[c, d]
-            if size[c] > 0 and size[d] > 0:
-                h += _coupling(c, d, dofs, shape, U, first, size)
+            if size[c] > 0 and size[d] > 0 and wheels.side[c] == wheels.side[d]:
+                h += _coupling(c, d, dofs, shape, U, first, size)  # the sides: uncoupled
             H[c, d] = h
         H[c, c] += beta[c] if hertz else 1.0 / kc[c]
 
@@ -685,9 +801,12 @@ def run(
     y, v, acc = X[:n], X[n:], dX[n:]
     y[:] = y0
     b = np.empty(n)
-    # the inertia and damping arguments of the next step, in pairs (at rest: v = a = 0)
-    inertia = a0 * y
-    damping = a1 * y
+    # the inertia and damping arguments of the next step (Products; at rest v = a = 0)
+    h = ops.products.pairs
+    xy = np.empty((h, 4))
+    inertia = np.empty(n - 2 * h)
+    damping = np.empty(n - 2 * h)
+    _arguments(y, v, acc, a0, a1, a2, xy, inertia, damping)
     scratch = np.empty(nl)
     active = np.zeros(nc, dtype=np.int64)
     dofs = np.zeros((nc, 4), dtype=np.int64)
@@ -725,7 +844,7 @@ def run(
             _lateral_profile(t, wheels, prof, speed, rough)
         if step > 0:
             # right-hand side: loads at t plus the inertia and damping of the last state
-            _inertia_damping_add(b, ops.f0, ops.mc_data, ops.indices, ops.indptr, inertia, damping)
+            _inertia_damping_add(b, ops.f0, ops.products, xy, inertia, damping)
             if prof.lateral_on:
                 _add_lateral_loads(b, wheels, rough)
             for c in range(nc if not hertz_run else 0):  # Hertz: the forces come below
@@ -805,8 +924,7 @@ def run(
                 v[i] += 0.5 * dt * (acc[i] + a_new)
                 acc[i] = a_new
                 y[i] = b[i]
-                inertia[i] = a0 * y[i] + a2 * v[i] + acc[i]
-                damping[i] = a1 * y[i] + v[i]
+            _arguments(y, v, acc, a0, a1, a2, xy, inertia, damping)
         if hertz_run:  # the forces as solved: a zero spring with the force as its preload
             k_now, p_now = zeros, force
         else:

@@ -60,7 +60,7 @@ from ..registry import model_part
 from ..vehicles import SIDES, train_length
 from . import band
 from .bubble import flexibilities
-from .stepper import Extras, Mesh, Operators, Wheels, beyond
+from .stepper import Extras, Mesh, Operators, Wheels, beyond, product_layout
 
 if TYPE_CHECKING:
     from ..params import Scenario
@@ -862,22 +862,24 @@ class CoupledSystem:
         rows = np.repeat(np.arange(self.n), np.diff(pattern.indptr))
         m_data = np.asarray(self.M[rows, pattern.indices]).ravel()
         c_data = np.asarray(self.C[rows, pattern.indices]).ravel()
+        indices, indptr = pattern.indices.astype(np.int64), pattern.indptr.astype(np.int64)
+        split = band.split_point(line_factor)
         ops = Operators(
             line_factor,
             vehicle.factor,
             nl,
             m_data,
             c_data,
-            pattern.indices.astype(np.int64),
-            pattern.indptr.astype(np.int64),
+            indices,
+            indptr,
             np.ascontiguousarray(Z),
             np.ascontiguousarray(E.T @ Z),
             self.f0,
             float(dt),
             float(self.scenario.speed),
             1.0 / line_factor[:, 0],
-            band.split_point(line_factor),
-            np.stack([m_data, c_data], axis=1).ravel(),
+            split,
+            product_layout(m_data, c_data, indices, indptr, nl, split),
             band.scaled_factor(line_factor),
             band.split_solver(line_factor.shape[1] - 1),
             vehicle.symmetric,
