@@ -9,6 +9,7 @@
 from __future__ import annotations
 
 import functools
+import math
 import sys
 import time
 import warnings
@@ -398,6 +399,65 @@ DISCRETE_STEPS_PER_SLEEPER = 72
 DISCRETE_IMPACT_STEP = 5e-5  # s
 
 
+#: Timoshenko rails: the element's own shear flexibility under a wheel, up to
+#: ``l / (4 kGA)`` at mid-element and 0 at its nodes, varies as the wheel crosses each
+#: element; over the wheel's contact flexibility ``1 / k`` it makes a mesh-made
+#: excitation at ``v / l`` that converges only about as ``l^0.7`` (measured on the case
+#: discrete, every channel against four times the elements, `converge`: the wheelset bounce
+#: accelerations 5.4, 3.4 and 2.0 % of their peak off at 2, 4 and 8 elements per spacing
+#: with kGA = 2.5e8 N, ratios 0.35, 0.18 and 0.089; 1.3 % at 2 elements with kGA = 1e9 N,
+#: ratio 0.089). Below this ratio they would be within 0.5 % (extrapolated as ratio^0.7
+#: from the finest mesh measured, not measured itself)
+TIMOSHENKO_SHEAR_RATIO = 0.0125
+
+
+def timoshenko_shear_ratio(system) -> float:
+    """The largest shear flexibility of a rail element under a wheel over its contact's.
+
+    ``k l / (4 kGA)``: the shear part of the clamped element's flexibility at mid-element
+    (:mod:`ttbis_core.coupled.bubble`) over the wheel's contact flexibility ``1 / k``, for
+    the longest rail element and the stiffest contact; 0 for Euler-Bernoulli rails.
+
+    Parameters
+    ----------
+    system : ttbis_core.coupled.CoupledSystem
+        The assembled discrete-track system.
+
+    Returns
+    -------
+    float
+        The ratio (see :data:`TIMOSHENKO_SHEAR_RATIO`).
+    """
+    kGA = system.line.rail_shear_rigidity
+    k = max((c.k for c in system.contacts), default=0.0)
+    if not kGA or not k:
+        return 0.0
+    return float(k * np.max(np.diff(system.mesh_x)) / (4.0 * kGA))
+
+
+def _check_rail_theory(system, info):
+    """Warn when Timoshenko rails' elements are too long for converged wheel channels."""
+    ratio = timoshenko_shear_ratio(system)
+    info["timoshenko_shear_ratio"] = ratio
+    if ratio <= TIMOSHENKO_SHEAR_RATIO:
+        return
+    info["converged"] = False
+    spacing = system.scenario.track.spacing
+    needed = math.ceil(ratio / TIMOSHENKO_SHEAR_RATIO * (spacing / np.max(np.diff(system.mesh_x))))
+    warnings.warn(
+        f"Timoshenko rails: the rail element's own shear flexibility under a wheel is "
+        f"{ratio:.2g} of the contact's (at most {TIMOSHENKO_SHEAR_RATIO:g} for converged "
+        "channels): it varies as the wheel crosses each element (0 at its nodes), a "
+        "mesh-made excitation at v / element length, so the wheelset accelerations and "
+        "contact forces converge only slowly with the mesh (measured: 5.4, 3.4 and 2.0 % "
+        "of their peaks off at 2, 4 and 8 elements per "
+        f"spacing with kGA = 2.5e8 N); about {needed} elements per spacing would be needed, "
+        "or use track.rail_theory = 'euler-bernoulli'",
+        AccuracyWarning,
+        stacklevel=3,
+    )
+
+
 def _check_landing(scenario, losses, info):
     """Warn when Hertz wheels lifted off and landed at a step too coarse for the impact."""
     if losses is None or losses.empty or scenario.dt <= DISCRETE_IMPACT_STEP * 1.000000001:
@@ -734,7 +794,9 @@ def simulate(scenario: Scenario, history: bool = True, max_seconds: float | None
         with the creep model (:func:`check_growth`; None otherwise). On the discrete track
         ``result.info["line_end_crossings"]`` lists the wheels that roll onto or off the
         line (:func:`line_end_crossings`); onto rigid ground beyond it (``track.rail_ends``
-        hinged or clamped) the run warns and ``result.info["converged"]`` is False.
+        hinged or clamped) the run warns and ``result.info["converged"]`` is False, and so
+        with Timoshenko rails whose elements are too long for converged wheel channels
+        (``result.info["timoshenko_shear_ratio"]``, :func:`timoshenko_shear_ratio`).
 
     Raises
     ------
@@ -750,6 +812,7 @@ def simulate(scenario: Scenario, history: bool = True, max_seconds: float | None
         info = {"estimate": None, "rk4_limit": None, **info}
         info.update(accuracy_dt=accuracy_dt, converged=converged)
         _check_line_ends(system, scenario, info)
+        _check_rail_theory(system, info)
         Y, peak, tpeak, (low, tlow), nsteps, every = out
         growth, losses = info.pop("growth_rate", None), info.pop("losses")
     else:
