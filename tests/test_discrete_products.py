@@ -78,6 +78,19 @@ def test_a_split_that_is_not_the_middle_pairs_nothing():
     assert np.allclose(got, f + M @ x + C @ y, rtol=0, atol=1e-13)
 
 
+def test_rows_after_the_sides_that_reach_into_them_pair_nothing():
+    rng = np.random.default_rng(9)
+    M, C = _system(20, 5, rng)
+    M = M.tolil()
+    M[42, 3] = 0.5  # a row of the rest reaches a column of the first side (that alone)
+    M = sparse.csr_matrix(M)
+    layout = _layout(M, C, 40, 20)
+    assert layout.pairs == 0
+    f, x, y = rng.standard_normal((3, 45))
+    got = _products(layout, f, x, y)
+    assert np.allclose(got, f + M @ x + C @ y, rtol=0, atol=1e-13)
+
+
 def test_the_arguments_are_laid_out_for_the_pairs():
     rng = np.random.default_rng(7)
     h, rest = 5, 3

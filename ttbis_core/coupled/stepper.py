@@ -315,8 +315,8 @@ def product_layout(m_data, c_data, indices, indptr, n_line, split):
     -------
     Products
         Paired when rows ``0..split-1`` and ``split..n_line-1`` are mirror blocks of
-        ``split`` rows each (columns within their block, the same pattern); else every
-        row in the rest.
+        ``split`` rows each (columns within their block, the same pattern) and the rows
+        after them reach no column before them; else every row in the rest.
     """
     h = split
     paired = 2 * h == n_line and h > 0
@@ -325,6 +325,8 @@ def product_layout(m_data, c_data, indices, indptr, n_line, split):
         paired = np.array_equal(np.diff(indptr[: h + 1]), np.diff(indptr[h : 2 * h + 1]))
         paired = paired and np.array_equal(indices[first] + h, indices[second])
         paired = paired and (indices[first].size == 0 or indices[first].max() < h)
+        after = indices[indptr[2 * h] :]
+        paired = paired and (after.size == 0 or after.min() >= 2 * h)  # the rest's own columns
     h = h if paired else 0
     a, b = indptr[0], indptr[h]
     pair_data = np.stack(
