@@ -68,25 +68,25 @@ def test_the_paired_products_are_scipys(mirror):
     assert np.max(np.abs(got - expected)) <= 1e-14 * np.max(np.abs(expected))
 
 
-def test_a_split_that_is_not_the_middle_pairs_nothing():
+def _reaching(M):
+    """``M`` with a row after the sides reaching a column of the first side (that alone)."""
+    M = M.tolil()
+    M[M.shape[0] - 3, 3] = 0.5
+    return sparse.csr_matrix(M)
+
+
+@pytest.mark.parametrize(
+    "split, change",
+    [(29, lambda M: M), (30, _reaching)],
+    ids=["a split that is not the middle", "a later row reaching into the sides"],
+)
+def test_unpairable_rows_pair_nothing_and_their_products_are_scipys(split, change):
     rng = np.random.default_rng(5)
     M, C = _system(30, 4, rng)
-    layout = _layout(M, C, 60, 29)
+    M = change(M)
+    layout = _layout(M, C, 60, split)
     assert layout.pairs == 0
     f, x, y = rng.standard_normal((3, 64))
-    got = _products(layout, f, x, y)
-    assert np.allclose(got, f + M @ x + C @ y, rtol=0, atol=1e-13)
-
-
-def test_rows_after_the_sides_that_reach_into_them_pair_nothing():
-    rng = np.random.default_rng(9)
-    M, C = _system(20, 5, rng)
-    M = M.tolil()
-    M[42, 3] = 0.5  # a row of the rest reaches a column of the first side (that alone)
-    M = sparse.csr_matrix(M)
-    layout = _layout(M, C, 40, 20)
-    assert layout.pairs == 0
-    f, x, y = rng.standard_normal((3, 45))
     got = _products(layout, f, x, y)
     assert np.allclose(got, f + M @ x + C @ y, rtol=0, atol=1e-13)
 
