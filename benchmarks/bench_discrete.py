@@ -102,9 +102,11 @@ def _repeat_vehicle_solve(ops, x0, x, times):
 
 
 @njit
-def _repeat_products(ops, f, xy, x, y, out, times):
-    """The inertia and damping products ``times`` times."""
+def _repeat_products(ops, f, x, y, out, times):
+    """The inertia and damping products ``times`` times (their arguments paired up too)."""
+    xy = np.empty((ops.products.pairs, 4))
     for _ in range(times):
+        stepper._pair_up(x, y, xy)
         stepper._inertia_damping_add(out, f, ops.products, xy, x, y)
 
 
@@ -144,7 +146,6 @@ def breakdown(case, overrides, times=2000):
     ops, _, wheels = system.operators(sc.dt)
     rng = np.random.default_rng(0)
     nl, n, nc = ops.n_line, system.n, wheels.x0.size
-    h = ops.products.pairs
     # the wheels' system with the envelope of its vehicle coupling (the line couples only
     # neighbouring wheels on a rail, within its window): a dense matrix would time the
     # full Cholesky, which the step does not do
@@ -156,8 +157,7 @@ def breakdown(case, overrides, times=2000):
         "line's banded solve": (_repeat_line_solve, (ops, x_line, x_line.copy())),
         "inertia and damping products": (
             _repeat_products,
-            (ops, np.zeros(n), rng.standard_normal((h, 4)), *rng.standard_normal((2, n - 2 * h)))
-            + (np.empty(n),),
+            (ops, np.zeros(n), rng.standard_normal(n), rng.standard_normal(n), np.empty(n)),
         ),
         "vehicle's solve": (_repeat_vehicle_solve, (ops, x_vehicle, x_vehicle.copy())),
         "wheels' system (Cholesky, vehicle correction)": (

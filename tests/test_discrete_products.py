@@ -47,11 +47,11 @@ def _layout(M, C, n_line, split):
 
 
 def _products(layout, f, x, y):
-    """The kernel's ``f + M x + C y``, its arguments laid out as the step lays them out."""
-    h = layout.pairs
-    xy = np.stack([x[:h], y[:h], x[h : 2 * h], y[h : 2 * h]], axis=1)
+    """The kernel's ``f + M x + C y``, the paired rows' arguments laid out as the step does."""
+    xy = np.empty((layout.pairs, 4))
+    stepper._pair_up(x, y, xy)
     out = np.empty_like(f)
-    stepper._inertia_damping_add(out, f, layout, xy, x[2 * h :].copy(), y[2 * h :].copy())
+    stepper._inertia_damping_add(out, f, layout, xy, x, y)
     return out
 
 
@@ -89,19 +89,6 @@ def test_unpairable_rows_pair_nothing_and_their_products_are_scipys(split, chang
     f, x, y = rng.standard_normal((3, 64))
     got = _products(layout, f, x, y)
     assert np.allclose(got, f + M @ x + C @ y, rtol=0, atol=1e-13)
-
-
-def test_the_arguments_are_laid_out_for_the_pairs():
-    rng = np.random.default_rng(7)
-    h, rest = 5, 3
-    y, v, acc = rng.standard_normal((3, 2 * h + rest))
-    a0, a1, a2 = 4e8, 2e4, 4e4
-    xy, x, z = np.empty((h, 4)), np.empty(rest), np.empty(rest)
-    stepper._arguments(y, v, acc, a0, a1, a2, xy, x, z)
-    inertia, damping = a0 * y + a2 * v + acc, a1 * y + v
-    assert np.allclose(xy[:, 0], inertia[:h]) and np.allclose(xy[:, 2], inertia[h : 2 * h])
-    assert np.allclose(xy[:, 1], damping[:h]) and np.allclose(xy[:, 3], damping[h : 2 * h])
-    assert np.allclose(x, inertia[2 * h :]) and np.allclose(z, damping[2 * h :])
 
 
 def test_the_case_discrete_pairs_its_sides_and_its_products_are_scipys():

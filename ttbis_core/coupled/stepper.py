@@ -54,10 +54,13 @@ solve is generated for its half-bandwidth with the entries in flight in register
 two uncoupled sides interleaved (:func:`ttbis_core.coupled.band.split_solver`), ``M``
 and ``C`` are read in pairs in one pass, and so are the rows of the line's two mirror
 sides (:class:`Products`: one list of columns and four independent sums, where a row
-alone is two chains of about five dependent additions; 13 us against 18 us for the
-products of the case ``discrete`` at 2 elements, 44 us against 59 us for the viaduct's,
-best of 7 interleaved rounds), the update's loop writes the next step's inertia and damping
-arguments in that layout (:func:`_arguments`), inner loops run
+alone is two chains of about five dependent additions, and the four arguments of a
+column side by side, :func:`_pair_up`); in the step, timed by the cycle counter, best of
+3 interleaved runs, the products and the update's loop took 13.1 + 4.0 us against 18.0 +
+2.5 us before (the case ``discrete``), 41.8 + 13.2 us against 60.5 + 8.3 us (the viaduct),
+and the whole step 35.4 against 38.7 us and 147 against 174 us; the update's loop writes
+the next step's inertia and damping arguments as two contiguous vectors (it vectorises;
+writing them straight into the pairs' layout instead was 3 us slower), inner loops run
 over array views (no negative-index checks), and the wheels' system is solved by a
 Cholesky on the envelope of its lower triangle (a long train's wheels couple only with
 their neighbours), the line's part of its entries only between wheels of one side, and
@@ -269,9 +272,9 @@ class Products(NamedTuple):
     The line's two sides are mirror blocks: rows ``i`` and ``i + h`` (``h`` = ``pairs``)
     have the same pattern, columns ``j`` and ``j + h``. A pair of rows is summed in one
     pass over one list of columns, four independent sums (``M`` and ``C`` of each side)
-    reading one row of ``pair_data`` and one of the arguments ``xy`` (``(h, 4)``: ``x``
-    and ``y`` of row ``j``, then of row ``j + h``). The rows from ``2 h`` on (the vehicle;
-    every row when the sides differ, ``h = 0``) are in compressed rows of their own.
+    reading one row of ``pair_data`` and one row of the arguments laid out by
+    :func:`_pair_up`. The rows from ``2 h`` on (the vehicle; every row when the sides
+    differ, ``h = 0``) are in compressed rows of their own.
 
     Attributes
     ----------
@@ -285,7 +288,7 @@ class Products(NamedTuple):
     rest_data : numpy.ndarray
         ``(nnz, 2)``: ``M`` and ``C`` of rows ``2 h..n-1``.
     rest_indices, rest_indptr : numpy.ndarray
-        Their pattern, rows and columns counted from ``2 h`` (int64).
+        Their pattern, rows counted from ``2 h`` (int64).
     """
 
     pairs: int
@@ -339,7 +342,7 @@ def product_layout(m_data, c_data, indices, indptr, n_line, split):
         np.ascontiguousarray(indices[a:b], dtype=np.int64),
         np.ascontiguousarray(indptr[: h + 1] - a, dtype=np.int64),
         np.ascontiguousarray(np.stack([m_data[rest], c_data[rest]], axis=1)),
-        np.ascontiguousarray(indices[rest] - 2 * h, dtype=np.int64),
+        np.ascontiguousarray(indices[rest], dtype=np.int64),
         np.ascontiguousarray(indptr[2 * h :] - indptr[2 * h], dtype=np.int64),
     )
 
@@ -348,8 +351,8 @@ def product_layout(m_data, c_data, indices, indptr, n_line, split):
 def _inertia_damping_add(out, f, products, xy, x, y):
     """``out = f + M x + C y``, the paired rows then the rest (:class:`Products`).
 
-    ``xy`` holds the paired rows' arguments (``(h, 4)``), ``x`` and ``y`` the rest's (from
-    row ``2 h``). Each sum is its own chain: the four of a pair of rows run side by side.
+    ``xy`` holds ``x`` and ``y`` of the paired rows in their layout (:func:`_pair_up`).
+    Each sum is its own chain: the four of a pair of rows run side by side.
     """
     h = products.pairs
     data, indices, indptr = products.pair_data, products.pair_indices, products.pair_indptr
@@ -365,32 +368,28 @@ def _inertia_damping_add(out, f, products, xy, x, y):
         out[i + h] = s2 + s3
     data, indices, indptr = products.rest_data, products.rest_indices, products.rest_indptr
     for r in range(indptr.size - 1):
-        sm, sc = f[2 * h + r], 0.0
+        i = 2 * h + r
+        sm, sc = f[i], 0.0
         for p in range(indptr[r], indptr[r + 1]):
             j = indices[p]
             sm += data[p, 0] * x[j]
             sc += data[p, 1] * y[j]
-        out[2 * h + r] = sm + sc
+        out[i] = sm + sc
 
 
 @njit(cache=True)
-def _arguments(y, v, acc, a0, a1, a2, xy, x, z):
-    """The next step's product arguments ``a0 y + a2 v + y''`` and ``a1 y + v``.
+def _pair_up(x, y, xy):
+    """``xy[j] = (x[j], y[j], x[j + h], y[j + h])``: the paired rows' arguments together.
 
-    Into ``xy`` (rows ``j`` and ``j + h`` of the paired rows, :class:`Products`) and, for
-    the rest from row ``2 h``, into ``x`` and ``z``.
+    Row ``j`` of ``xy`` is what a pair of rows reads of column ``j`` (one cache line for
+    all four), so the products read a quarter of the lines they would from ``x`` and ``y``.
     """
     h = xy.shape[0]
     for j in range(h):
-        k = j + h
-        xy[j, 0] = a0 * y[j] + a2 * v[j] + acc[j]
-        xy[j, 1] = a1 * y[j] + v[j]
-        xy[j, 2] = a0 * y[k] + a2 * v[k] + acc[k]
-        xy[j, 3] = a1 * y[k] + v[k]
-    for r in range(x.size):
-        i = 2 * h + r
-        x[r] = a0 * y[i] + a2 * v[i] + acc[i]
-        z[r] = a1 * y[i] + v[i]
+        xy[j, 0] = x[j]
+        xy[j, 1] = y[j]
+        xy[j, 2] = x[j + h]
+        xy[j, 3] = y[j + h]
 
 
 @njit(cache=True)
@@ -803,12 +802,11 @@ def run(
     y, v, acc = X[:n], X[n:], dX[n:]
     y[:] = y0
     b = np.empty(n)
-    # the inertia and damping arguments of the next step (Products; at rest v = a = 0)
-    h = ops.products.pairs
-    xy = np.empty((h, 4))
-    inertia = np.empty(n - 2 * h)
-    damping = np.empty(n - 2 * h)
-    _arguments(y, v, acc, a0, a1, a2, xy, inertia, damping)
+    # the inertia and damping arguments of the next step (at rest: v = a = 0)
+    inertia = a0 * y
+    damping = a1 * y
+    xy = np.empty((ops.products.pairs, 4))
+    _pair_up(inertia, damping, xy)
     scratch = np.empty(nl)
     active = np.zeros(nc, dtype=np.int64)
     dofs = np.zeros((nc, 4), dtype=np.int64)
@@ -926,7 +924,9 @@ def run(
                 v[i] += 0.5 * dt * (acc[i] + a_new)
                 acc[i] = a_new
                 y[i] = b[i]
-            _arguments(y, v, acc, a0, a1, a2, xy, inertia, damping)
+                inertia[i] = a0 * y[i] + a2 * v[i] + acc[i]
+                damping[i] = a1 * y[i] + v[i]
+            _pair_up(inertia, damping, xy)
         if hertz_run:  # the forces as solved: a zero spring with the force as its preload
             k_now, p_now = zeros, force
         else:
