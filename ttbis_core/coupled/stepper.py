@@ -55,8 +55,9 @@ two uncoupled sides interleaved (:func:`ttbis_core.coupled.band.split_solver`), 
 and ``C`` are read in pairs in one pass, and so are the rows of the line's two mirror
 sides (:class:`Products`: one list of columns and four independent sums, where a row
 alone is two chains of about five dependent additions, and the four arguments of a
-column side by side, :func:`_pair_up`); in the step, timed by the cycle counter, best of
-3 interleaved runs, the products and the update's loop took 13.1 + 4.0 us against 18.0 +
+column side by side, :func:`_pair_up`); in the step, timed by the cycle counter at the
+loop's ``# part:`` markers (``benchmarks/bench_step_parts.py``; before, the same markers
+in the previous loop), best of 3 interleaved runs, the products and the update's loop took 13.1 + 4.0 us against 18.0 +
 2.5 us before (the case ``discrete``), 41.8 + 13.2 us against 60.5 + 8.3 us (the viaduct),
 and the whole step 35.4 against 38.7 us and 147 against 174 us; the update's loop writes
 the next step's inertia and damping arguments as two contiguous vectors (it vectorises;
@@ -837,6 +838,7 @@ def run(
     rough = np.zeros((nc, 3))  # column 2: the lateral profile (the lateral force channels)
     for step in range(nsteps + 1):
         t = step * dt
+        # part: wheel geometry and contact laws
         locate(t, mesh, wheels, speed, active, dofs, shape, on, beta)
         _laws(wheels, beta, kc, pc)
         _roughness(t, wheels, prof, speed, r)
@@ -844,7 +846,9 @@ def run(
             _lateral_profile(t, wheels, prof, speed, rough)
         if step > 0:
             # right-hand side: loads at t plus the inertia and damping of the last state
+            # part: inertia and damping products
             _inertia_damping_add(b, ops.f0, ops.products, xy, inertia, damping)
+            # part: wheel loads
             if prof.lateral_on:
                 _add_lateral_loads(b, wheels, rough)
             for c in range(nc if not hertz_run else 0):  # Hertz: the forces come below
@@ -855,12 +859,15 @@ def run(
                 for p in range(wheels.e_ptr[c], wheels.e_ptr[c + 1]):
                     b[wheels.e_dof[p]] -= w * wheels.e_coef[p]
             # z = S0^-1 b, block by block
+            # part: line solve
             ops.line_solver(address(ops.line_scaled), address(b), nl, ops.line_split)
+            # part: vehicle solve
             if ops.symmetric:
                 solve(ops.vehicle_factor, b[nl:])
             else:
                 lu_band_solve(ops.vehicle_factor, ops.vehicle_pivots, ops.vehicle_lower, b[nl:])
             # the wheels' small system
+            # part: wheels' right-hand side and new columns
             for c in range(nc):
                 s = 0.0
                 for p in range(wheels.e_ptr[c], wheels.e_ptr[c + 1]):
@@ -872,11 +879,13 @@ def run(
                             if not have[mesh.rail_index[dofs[c, i]]]:  # solved once
                                 _column(dofs[c, i], mesh, ops, window_store, have, scratch)
                 g[c] = s
+            # part: wheels' rows over their windows
             for c in range(nc):
                 if on[c] and wheels.k[c] > 0.0:
                     _influence(c, dofs, shape, W, rail_index, window_store, U, first, size)
                 else:
                     size[c] = 0
+            # part: wheels' matrix
             _wheel_matrix(
                 H,
                 g,
@@ -892,6 +901,7 @@ def run(
                 hertz_run,
                 not ops.symmetric,
             )
+            # part: wheels' solve
             if hertz_run:
                 for c in range(nc):
                     s_free[c] = wheels.delta0[c] + g[c] - r[c]
@@ -907,6 +917,7 @@ def run(
                     g[:] = np.nan  # not positive definite, or singular: the run stops as non-finite
                 w = g
             # y = z - S0^-1 U w: on the line, the rows U[c] under the wheels
+            # part: line correction
             for c in range(nc):
                 if size[c] > 0:
                     lo = max(0, first[c])
@@ -914,11 +925,13 @@ def run(
                     line = b[lo : lo + u.size]
                     for p in range(u.size):
                         line[p] += w[c] * u[p]
+            # part: vehicle correction
             for i in range(nv):
                 s = 0.0
                 for c in range(reach[i, 0], reach[i, 1]):  # the others' entries are 0
                     s += ops.vehicle_wheels[i, c] * w[c]
                 b[nl + i] -= s
+            # part: update and the pairs' layout
             for i in range(n):
                 a_new = a0 * (b[i] - y[i]) - a2 * v[i] - acc[i]
                 v[i] += 0.5 * dt * (acc[i] + a_new)
@@ -927,6 +940,7 @@ def run(
                 inertia[i] = a0 * y[i] + a2 * v[i] + acc[i]
                 damping[i] = a1 * y[i] + v[i]
             _pair_up(inertia, damping, xy)
+        # part: outputs
         if hertz_run:  # the forces as solved: a zero spring with the force as its preload
             k_now, p_now = zeros, force
         else:
