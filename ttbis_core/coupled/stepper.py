@@ -57,9 +57,10 @@ sides (:class:`Products`: one list of columns and four independent sums, where a
 alone is two chains of about five dependent additions, and the four arguments of a
 column side by side, :func:`_pair_up`); in the step, timed by the cycle counter at the
 loop's ``# part:`` markers (``benchmarks/bench_step_parts.py``; before, the same markers
-in the previous loop), best of 3 interleaved runs, the products and the update's loop took 13.1 + 4.0 us against 18.0 +
-2.5 us before (the case ``discrete``), 41.8 + 13.2 us against 60.5 + 8.3 us (the viaduct),
-and the whole step 35.4 against 38.7 us and 147 against 174 us; the update's loop writes
+in the previous loop), best of 3 interleaved runs, the products and the update's loop
+took 13.1 + 4.0 us against 18.0 + 2.5 us before (the case ``discrete``), 41.8 + 13.2 us
+against 60.5 + 8.3 us (the viaduct), and the whole step 35.4 against 38.7 us and 147
+against 174 us; the update's loop writes
 the next step's inertia and damping arguments as two contiguous vectors (it vectorises;
 writing them straight into the pairs' layout instead was 3 us slower), inner loops run
 over array views (no negative-index checks), and the wheels' system is solved by a
