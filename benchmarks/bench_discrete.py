@@ -11,8 +11,9 @@ the CPU time is the steadier of the two):
   of a run at a quarter of the step) and at a coarse one (2e-4 s, 1 element: displacements
   and forces within 0.26 %, accelerations 0.80 %, not converged);
 * the viaduct: 8 cars over 5 spans of 25 m with 100 m of track on each side, a 10 s passage,
-  at the coarse step and mesh, and one simulated second of it at the default (the cost per
-  step does not change along the run, so 10 s cost ten times that);
+  at the coarse step and mesh and at the default (``--quick``: 1 s of each); after 5.34 s
+  every wheel is far beyond the line, which then vibrates freely at five times the step
+  (:func:`ttbis_core.coupled.free_line`), so the cost per simulated second falls there;
 * the cost of one step split into its parts (the line's banded solve, the inertia and
   damping products, the vehicle's solve, the wheels' small system, the rest: loads, wheel
   geometry, vector updates, output channels), each kernel timed alone on the case's data;
@@ -107,7 +108,7 @@ def _repeat_products(ops, f, x, y, out, times):
     xy = np.empty((ops.products.pairs, 4))
     for _ in range(times):
         stepper._pair_up(x, y, xy)
-        stepper._inertia_damping_add(out, f, ops.products, xy, x, y)
+        stepper._inertia_damping_add(out, f, ops.products, xy, x, y, 0)
 
 
 @njit
@@ -239,9 +240,12 @@ def main(argv=None):
     wall, cpu, result = timed("viaduct", {**seconds, **COARSE}, 1)
     row(f"  coarse, {seconds['duration']:g} s simulated ({result.info['dofs']} DOFs)", wall, "s")
     row("    CPU time", cpu, "s")
-    wall, cpu, result = timed("viaduct", {"duration": 1.0}, 1 if args.quick else 3)
-    row("  default, 1 s simulated (x 10 for the 10 s passage)", wall, "s")
+    wall, cpu, result = timed("viaduct", seconds, 1 if args.quick else 2)
+    row(f"  default, {seconds['duration']:g} s simulated", wall, "s")
     row("    CPU time", cpu, "s")
+    free = result.info["free_line"]
+    if free:  # the line vibrates freely, uncoupled, at a longer step (coupled.free_line)
+        print(f"    the line free from {free['start']:.4g} s, at {free['ratio']} x dt")
     for name, case, extra in (("reference", "discrete", {}), ("viaduct", "viaduct", {})):
         total, parts = breakdown(case, extra)
         print(f"one step of the {name} passage at the defaults (CPU)")

@@ -103,7 +103,8 @@ def step_parts(run_parts, names, case, duration, repeats):
         args = (system.y0, nsteps, nsteps + 1, mesh, wheels, ops, system.profile)
         args += (system.probes, system.extras, system.x_start, len(system.outputs), store)
         wall, tick = time.perf_counter(), _tick()
-        run_parts(T, *args, losses, count)
+        free = coupled.free_line(system, ops, mesh, wheels, nsteps, nsteps + 1)
+        run_parts(T, *args, losses, count, free)
         per_second = (_tick() - tick) / (time.perf_counter() - wall)
         us = T / per_second / nsteps * 1e6
         if repeat and (best is None or us.sum() < best.sum()):

@@ -51,7 +51,7 @@ def _products(layout, f, x, y):
     xy = np.empty((layout.pairs, 4))
     stepper._pair_up(x, y, xy)
     out = np.empty_like(f)
-    stepper._inertia_damping_add(out, f, layout, xy, x, y)
+    stepper._inertia_damping_add(out, f, layout, xy, x, y, 0)
     return out
 
 

@@ -24,8 +24,8 @@ from ..cache import ResultCache
 from ..errors import DivergenceError, HuntingWarning
 from ..limits import MEMORY_SHARE, TooLargeError, available_memory, budget
 from ..registry import model_part
+from . import band, stepper
 from . import hertz as hertz_mod
-from . import stepper
 from .system import START_MARGIN, CoupledSystem, start_position
 
 if TYPE_CHECKING:
@@ -36,9 +36,18 @@ __all__ = [
     "CoupledSystem",
     "applies",
     "coupled_system",
+    "free_line",
     "integrate",
     "start_position",
 ]
+
+#: the line's longest step, over the run's, once every wheel is far beyond its end (it
+#: vibrates freely, uncoupled; :func:`free_line`), and its longest step in seconds: the
+#: step measured (the case discrete run for 2 s at ratio 5, 5e-4 s: the girder
+#: acceleration, whose free vibration is 58 % of its peak, within 0.058 % of its peak of the
+#: run at 1e-4 s; the viaduct's 10 s passage within 0.025 %; tests/test_free_line.py)
+FREE_LINE_RATIO = 5
+FREE_LINE_STEP = 5e-4  # s
 
 #: rows kept of the Hertz contacts' losses (a run with more counts them all)
 LOSS_ROWS = 10_000
@@ -119,6 +128,58 @@ def estimated_seconds(ops: stepper.Operators, nsteps: int) -> float:
     return nsteps * work * SECONDS_PER_OPERATION
 
 
+def free_line(system, ops, mesh, wheels, nsteps, every, ratio=None) -> stepper.FreeLine:
+    """When the line may take its own, longer step: every wheel far beyond its end.
+
+    A wheel is uncoupled from the line once it is past the line's end by the continuation's
+    tabulated bays (:func:`ttbis_core.coupled.stepper.beyond`), some 24 m: by then the
+    track's ringing at its pads' and ballast's frequencies (200-800 Hz), which a longer
+    step would not resolve, has died out, and what is left is mostly the girders' own
+    vibration. The free phase starts at the first stored step after the last wheel gets
+    there; its ratio is the largest divisor of ``every`` up to ``ratio`` whose step is at
+    most :data:`FREE_LINE_STEP`, so that every stored step is one of the line's steps
+    (:class:`~ttbis_core.coupled.stepper.FreeLine`). There is none where the rails end on
+    rigid ground (``track.rail_ends`` hinged or clamped): a wheel leaves the line there
+    at once, with the track still ringing.
+
+    Parameters
+    ----------
+    system : CoupledSystem
+        The system (for the line's factor at the longer step).
+    ops, mesh, wheels : Operators, Mesh, Wheels
+        From :meth:`CoupledSystem.operators`.
+    nsteps : int
+        Steps of the run.
+    every : int
+        The history's stride (``nsteps + 1`` without a history).
+    ratio : int, optional
+        The longest line step over ``dt`` (default :data:`FREE_LINE_RATIO`; 1: no free
+        phase).
+
+    Returns
+    -------
+    FreeLine
+        ``start`` past ``nsteps`` when the line never comes free.
+    """
+    ratio = FREE_LINE_RATIO if ratio is None else int(ratio)
+    never = stepper.FreeLine(nsteps + 1, nsteps + 1, 1, ops.line_scaled)
+    stored = every <= nsteps  # else only the first step is stored
+    fits = [d for d in range(1, ratio + 1) if d * ops.dt <= FREE_LINE_STEP * (1 + 1e-9)]
+    fits = [d for d in fits if not stored or every % d == 0]
+    ratio = max(fits, default=1)
+    if ratio <= 1 or ops.speed <= 0.0 or wheels.x0.size == 0 or mesh.beyond_per_bay == 0:
+        return never
+    reach = mesh.beyond_transfer.shape[1] * mesh.beyond_length[1]  # the tabulated bays
+    t_far = (mesh.x[-1] + reach - wheels.x0.min()) / ops.speed
+    first = math.ceil(t_far / ops.dt) + 1
+    start = math.ceil(first / every) * every if stored else first
+    stop = start + (nsteps - start) // ratio * ratio
+    if start >= nsteps or stop <= start:
+        return never
+    factor = system.line_factor(ratio * ops.dt)
+    return stepper.FreeLine(start, stop, ratio, band.scaled_factor(factor))
+
+
 def _check_time(ops, nsteps, max_seconds):
     """Refuse a run whose estimated time exceeds the budget (:func:`ttbis_core.limits.budget`)."""
     seconds, limit = estimated_seconds(ops, nsteps), budget(max_seconds)
@@ -136,6 +197,7 @@ def integrate(
     history: bool = True,
     system: CoupledSystem | None = None,
     max_seconds: float | None = None,
+    free_ratio: int | None = None,
 ):
     """Run the compiled Newmark loop of the coupled system.
 
@@ -149,6 +211,9 @@ def integrate(
         An assembled system to run (default :func:`coupled_system` of the scenario).
     max_seconds : float, optional
         Budget of estimated seconds (default :func:`ttbis_core.limits.budget`).
+    free_ratio : int, optional
+        The line's longest step over ``dt`` once it vibrates freely (:func:`free_line`;
+        default :data:`FREE_LINE_RATIO`, 1 for none).
 
     Returns
     -------
@@ -156,7 +221,9 @@ def integrate(
         ``(system, (Y, peak, peak_time, (minimum, minimum_time), steps, every), info)``:
         the system, the outputs as :func:`ttbis_core.simulate.integrate` returns them, and
         ``info`` (``growth_rate``: :attr:`CoupledSystem.growth_rate`, ``dofs``,
-        ``estimated_seconds``, ``window``, ``columns`` solved, ``x_start``, ``t_leave``).
+        ``estimated_seconds``, ``window``, ``columns`` solved, ``x_start``, ``t_leave``,
+        ``free_line``: the line's free phase's ``start`` and ``stop`` (s) and ``ratio``, or
+        None).
 
     Warns
     -----
@@ -180,6 +247,7 @@ def integrate(
     _check_time(ops, nsteps, max_seconds)
     store = np.zeros((rail, 2 * mesh.window + 1))
     losses, loss_count = np.full((LOSS_ROWS, 3), np.nan), np.zeros(1, dtype=np.int64)
+    free = free_line(system, ops, mesh, wheels, nsteps, every, free_ratio)
     out = stepper.run(
         system.y0,
         nsteps,
@@ -195,6 +263,7 @@ def integrate(
         store,
         losses,
         loss_count,
+        free,
     )
     (Y, peak, tpeak, low, tlow, last), status, step, columns = out
     if status == stepper.STATUS_NEWTON:
@@ -228,6 +297,9 @@ def integrate(
         "estimated_seconds": estimated_seconds(ops, nsteps),
         "x_start": float(system.x_start),
         "t_leave": float(system.t_leave),
+        "free_line": None
+        if free.start > nsteps
+        else {"start": free.start * sc.dt, "stop": free.stop * sc.dt, "ratio": free.ratio},
         "losses": (losses[: min(int(loss_count[0]), LOSS_ROWS)], int(loss_count[0]))
         if system.hertz
         else None,

@@ -34,6 +34,13 @@ bit, its cost the same). Measured (CPU per step, the best of 5): the case ``disc
 us with creep as with the springs; the 8-car viaduct 205 us against 193 us (the wheels'
 LU of 64 rows).
 
+Once every wheel is far beyond the line's end (past the continuation's tabulated bays,
+where its shapes on the line are 0), the line and the vehicle are uncoupled and the line
+vibrates freely: it then takes one step of ``ratio * dt`` every ``ratio`` steps, with its
+own factor, and holds its state in between, while the vehicle goes on at ``dt``
+(:class:`FreeLine`; the vehicle's channels are the same bit for bit, the line's move by the
+longer step's error, of second order: ``tests/test_free_line.py``).
+
 ``U^T S0^-1 U`` needs the entries of the line's ``S0^-1`` between the rail
 DOFs under the wheels: each rail DOF's column is solved once, when a wheel first needs it,
 and kept on the DOFs within ``window`` of it in the line's numbering along x (beyond, the
@@ -302,6 +309,37 @@ class Products(NamedTuple):
     rest_indptr: np.ndarray
 
 
+class FreeLine(NamedTuple):
+    """The line's own, longer step once no wheel is on it or near it.
+
+    When every wheel has rolled beyond the line's end and beyond the continuation's
+    tabulated bays (:func:`beyond`: their shapes are then 0), the line and the vehicle are
+    uncoupled: the line vibrates freely. From step ``start`` to step ``stop`` it takes one
+    Newmark step of ``ratio * dt`` every ``ratio`` steps (its own factor ``scaled``) and
+    holds its state in between; the vehicle goes on at ``dt``. After ``stop`` (the last
+    multiple of ``ratio`` before the end) the line steps ``dt`` again. ``start`` and
+    ``ratio`` are chosen so that every stored step is one of the line's steps
+    (:func:`ttbis_core.coupled.free_line`).
+
+    Attributes
+    ----------
+    start : int
+        The last step taken at ``dt`` before the free phase (``nsteps + 1``: none).
+    stop : int
+        The last step of the free phase (``start`` when there is none).
+    ratio : int
+        The line's step over ``dt``.
+    scaled : numpy.ndarray
+        The scaled factor (:func:`ttbis_core.coupled.band.scaled_factor`) of the line's
+        Newmark matrix at ``ratio * dt``.
+    """
+
+    start: int
+    stop: int
+    ratio: int
+    scaled: np.ndarray
+
+
 def product_layout(m_data, c_data, indices, indptr, n_line, split):
     """Lay out ``M`` and ``C`` (CSR on one pattern) for the step's products.
 
@@ -350,15 +388,17 @@ def product_layout(m_data, c_data, indices, indptr, n_line, split):
 
 
 @njit(cache=True, fastmath=True)
-def _inertia_damping_add(out, f, products, xy, x, y):
+def _inertia_damping_add(out, f, products, xy, x, y, skip):
     """``out = f + M x + C y``, the paired rows then the rest (:class:`Products`).
 
     ``xy`` holds ``x`` and ``y`` of the paired rows in their layout (:func:`_pair_up`).
-    Each sum is its own chain: the four of a pair of rows run side by side.
+    Each sum is its own chain: the four of a pair of rows run side by side. Rows below
+    ``skip`` are left as they are (the line's rows at a step it holds, :class:`FreeLine`;
+    the paired rows are all the line's).
     """
     h = products.pairs
     data, indices, indptr = products.pair_data, products.pair_indices, products.pair_indptr
-    for i in range(h):
+    for i in range(h if skip == 0 else 0):
         s0, s1, s2, s3 = f[i], 0.0, f[i + h], 0.0
         for p in range(indptr[i], indptr[i + 1]):
             j = indices[p]
@@ -369,7 +409,7 @@ def _inertia_damping_add(out, f, products, xy, x, y):
         out[i] = s0 + s1
         out[i + h] = s2 + s3
     data, indices, indptr = products.rest_data, products.rest_indices, products.rest_indptr
-    for r in range(indptr.size - 1):
+    for r in range(max(0, skip - 2 * h), indptr.size - 1):
         i = 2 * h + r
         sm, sc = f[i], 0.0
         for p in range(indptr[r], indptr[r + 1]):
@@ -377,6 +417,22 @@ def _inertia_damping_add(out, f, products, xy, x, y):
             sm += data[p, 0] * x[j]
             sc += data[p, 1] * y[j]
         out[i] = sm + sc
+
+
+@njit(cache=True)
+def _newmark_update(b, y, v, acc, inertia, damping, lo, hi, h, c0, c2, n0, n1, n2):
+    """Rows ``lo..hi-1``: Newmark's new state from the solution ``b`` of a step ``h``.
+
+    ``c0 = 4 / h^2`` and ``c2 = 4 / h`` of the step taken; ``n0, n1, n2`` (``4 / h'^2``,
+    ``2 / h'``, ``4 / h'``) of the next one, for its inertia and damping arguments.
+    """
+    for i in range(lo, hi):
+        a_new = c0 * (b[i] - y[i]) - c2 * v[i] - acc[i]
+        v[i] += 0.5 * h * (acc[i] + a_new)
+        acc[i] = a_new
+        y[i] = b[i]
+        inertia[i] = n0 * y[i] + n2 * v[i] + acc[i]
+        damping[i] = n1 * y[i] + v[i]
 
 
 @njit(cache=True)
@@ -743,6 +799,7 @@ def run(
     window_store,
     losses,
     loss_count,
+    free,
 ):
     """Integrate the coupled system from the static state ``y0`` (at rest) for ``nsteps``.
 
@@ -781,6 +838,9 @@ def run(
     loss_count : numpy.ndarray
         One int64: receives the number of losses (more than ``capacity`` when some were
         not stored).
+    free : FreeLine
+        The line's free phase, once no wheel is on it or near it (none: ``start`` past
+        ``nsteps``).
 
     Returns
     -------
@@ -799,6 +859,9 @@ def run(
     nv = n - nl
     nc = wheels.x0.size
     a0, a1, a2 = 4.0 / (dt * dt), 2.0 / dt, 4.0 / dt
+    start, stop, ratio = free.start, free.stop, free.ratio
+    dt_free = ratio * dt  # the line's step in its free phase
+    f0, f1, f2 = 4.0 / (dt_free * dt_free), 2.0 / dt_free, 4.0 / dt_free
     X = np.zeros(2 * n)  # [y, y'] and [., y'']: the probes read y and y'' (never dX[:n])
     dX = np.zeros(2 * n)
     y, v, acc = X[:n], X[n:], dX[n:]
@@ -846,9 +909,12 @@ def run(
         if prof.lateral_on:
             _lateral_profile(t, wheels, prof, speed, rough)
         if step > 0:
+            free_now = start < step <= stop  # the line's step ends here: ratio * dt
+            line_steps = not free_now or (step - start) % ratio == 0  # else it holds
             # right-hand side: loads at t plus the inertia and damping of the last state
             # part: inertia and damping products
-            _inertia_damping_add(b, ops.f0, ops.products, xy, inertia, damping)
+            skip = 0 if line_steps else nl
+            _inertia_damping_add(b, ops.f0, ops.products, xy, inertia, damping, skip)
             # part: wheel loads
             if prof.lateral_on:
                 _add_lateral_loads(b, wheels, rough)
@@ -861,7 +927,9 @@ def run(
                     b[wheels.e_dof[p]] -= w * wheels.e_coef[p]
             # z = S0^-1 b, block by block
             # part: line solve
-            ops.line_solver(address(ops.line_scaled), address(b), nl, ops.line_split)
+            if line_steps:
+                line_scaled = free.scaled if free_now else ops.line_scaled
+                ops.line_solver(address(line_scaled), address(b), nl, ops.line_split)
             # part: vehicle solve
             if ops.symmetric:
                 solve(ops.vehicle_factor, b[nl:])
@@ -933,14 +1001,12 @@ def run(
                     s += ops.vehicle_wheels[i, c] * w[c]
                 b[nl + i] -= s
             # part: update and the pairs' layout
-            for i in range(n):
-                a_new = a0 * (b[i] - y[i]) - a2 * v[i] - acc[i]
-                v[i] += 0.5 * dt * (acc[i] + a_new)
-                acc[i] = a_new
-                y[i] = b[i]
-                inertia[i] = a0 * y[i] + a2 * v[i] + acc[i]
-                damping[i] = a1 * y[i] + v[i]
-            _pair_up(inertia, damping, xy)
+            if line_steps:  # the step taken, then the line's next one
+                h, c0, c2 = (dt_free, f0, f2) if free_now else (dt, a0, a2)
+                n0, n1, n2 = (f0, f1, f2) if start <= step < stop else (a0, a1, a2)
+                _newmark_update(b, y, v, acc, inertia, damping, 0, nl, h, c0, c2, n0, n1, n2)
+                _pair_up(inertia, damping, xy)
+            _newmark_update(b, y, v, acc, inertia, damping, nl, n, dt, a0, a2, a0, a1, a2)
         # part: outputs
         if hertz_run:  # the forces as solved: a zero spring with the force as its preload
             k_now, p_now = zeros, force

@@ -829,6 +829,26 @@ class CoupledSystem:
         return Extras(np.array(group_ptr, dtype=np.int64), ptr, idx, coef), outputs
 
     # ------------------------------------------------------------------ integrator inputs
+    def line_factor(self, dt: float, S=None) -> np.ndarray:
+        """Banded Cholesky factor of the line's Newmark matrix ``K + 2/dt C + 4/dt^2 M``.
+
+        Parameters
+        ----------
+        dt : float
+            Time step (s).
+        S : scipy.sparse matrix, optional
+            The whole system's Newmark matrix at ``dt``, when already formed.
+
+        Returns
+        -------
+        numpy.ndarray
+            The factor's lower band (:func:`ttbis_core.coupled.band.factor`).
+        """
+        if S is None:
+            S = sparse.csr_matrix(self.K + (2.0 / dt) * self.C + (4.0 / dt**2) * self.M)
+        nl = self.n_line
+        return band.factor(band.lower_band(S[:nl, :nl]), "line's Newmark matrix")
+
     def operators(self, dt: float) -> tuple[Operators, Mesh, Wheels]:
         """The constant operators of a Newmark step of ``dt``, the mesh and the wheels.
 
@@ -844,7 +864,7 @@ class CoupledSystem:
         """
         nl = self.n_line
         S = sparse.csr_matrix(self.K + (2.0 / dt) * self.C + (4.0 / dt**2) * self.M)
-        line_factor = band.factor(band.lower_band(S[:nl, :nl]), "line's Newmark matrix")
+        line_factor = self.line_factor(dt, S)
         vehicle = _VehicleFactor(S[nl:, nl:], self.symmetric)
         E = np.zeros((self.n - nl, len(self.contacts)))
         for j, c in enumerate(self.contacts):
