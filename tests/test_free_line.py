@@ -123,3 +123,10 @@ def test_hertz_wheels_are_uncoupled_from_the_free_line_too():
     vehicle, _ = _split(names)
     assert info["free_line"] is not None
     assert np.array_equal(Y5[:, vehicle], Y1[:, vehicle])
+
+
+@pytest.mark.parametrize("bad", [0, -5, 2.5, True])
+def test_a_bad_free_ratio_is_refused_with_its_range(bad):
+    sc = tt.load_case("discrete", {"duration": 0.01})
+    with pytest.raises(tt.ParameterError, match="free_ratio.*at least 1"):
+        coupled.integrate(sc, False, free_ratio=bad)

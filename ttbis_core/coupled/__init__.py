@@ -21,7 +21,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from ..cache import ResultCache
-from ..errors import DivergenceError, HuntingWarning
+from ..errors import DivergenceError, HuntingWarning, ParameterError
 from ..limits import MEMORY_SHARE, TooLargeError, available_memory, budget
 from ..registry import model_part
 from . import band, stepper
@@ -160,8 +160,17 @@ def free_line(system, ops, mesh, wheels, nsteps, every, ratio=None) -> stepper.F
     -------
     FreeLine
         ``start`` past ``nsteps`` when the line never comes free.
+
+    Raises
+    ------
+    ParameterError
+        For a ``ratio`` that is not a whole number of at least 1.
     """
-    ratio = FREE_LINE_RATIO if ratio is None else int(ratio)
+    if ratio is None:
+        ratio = FREE_LINE_RATIO
+    elif isinstance(ratio, bool) or int(ratio) != ratio or ratio < 1:
+        raise ParameterError(f"free_ratio = {ratio!r}: a whole number of at least 1 (1: none)")
+    ratio = int(ratio)
     never = stepper.FreeLine(nsteps + 1, nsteps + 1, 1, ops.line_scaled)
     stored = every <= nsteps  # else only the first step is stored
     fits = [d for d in range(1, ratio + 1) if d * ops.dt <= FREE_LINE_STEP * (1 + 1e-9)]
