@@ -96,10 +96,11 @@ def _repeat_plain_line_solve(ops, x0, x, times):
 
 @njit
 def _repeat_vehicle_solve(ops, x0, x, times):
-    """The vehicle's solve ``times`` times."""
+    """The vehicle's solve ``times`` times, by its inverse's rows as the step does."""
+    scratch = np.empty(x.size)
     for _ in range(times):
         x[:] = x0
-        band.solve(ops.vehicle_factor, x)
+        stepper._inverse_product(ops.vehicle_inverse, ops.vehicle_reach, x, scratch)
 
 
 @njit

@@ -278,8 +278,11 @@ def spd_solve(A, x):
     Cholesky on the envelope of ``A``'s lower triangle: a row's entries before its first
     non-zero stay zero in the factor and are skipped (a product with them adds exactly 0,
     so the result is the full Cholesky's, bit for bit, at the cost of the envelope: the
-    wheels of a long train couple only with their neighbours). One small index array is
-    allocated; ``A``'s lower triangle is overwritten by the factor.
+    wheels of a long train couple only with their neighbours). Down each column the loops
+    stop after the last row whose envelope reaches it, so the cost is the envelope's, not
+    ``m^2`` (the 8-car train's 64 wheels, cars uncoupled: measured 6.6 against 2.3 us).
+    One small index array is allocated; ``A``'s lower triangle is overwritten by the
+    factor.
 
     Parameters
     ----------
@@ -294,12 +297,17 @@ def spd_solve(A, x):
         False when a pivot is not positive (``x`` is then undefined).
     """
     m = x.size
-    start = np.empty(m, dtype=np.int64)  # first non-zero of each row (the diagonal at most)
+    index = np.empty(2 * m, dtype=np.int64)
+    start = index[:m]  # first non-zero of each row (the diagonal at most)
+    stop = index[m:]  # one past the last row whose envelope holds the column
     for i in range(m):
         k = 0
         while k < i and A[i, k] == 0.0:
             k += 1
         start[i] = k
+        stop[i] = i + 1
+        for j in range(k, i):
+            stop[j] = i + 1
     for j in range(m):
         s = A[j, j]
         for k in range(start[j], j):
@@ -308,7 +316,7 @@ def spd_solve(A, x):
             return False
         d = math.sqrt(s)
         A[j, j] = d
-        for i in range(j + 1, m):
+        for i in range(j + 1, stop[j]):
             if start[i] > j:
                 continue  # A[i, j] is 0 and stays 0
             s = A[i, j]
@@ -322,7 +330,7 @@ def spd_solve(A, x):
         x[i] = s / A[i, i]
     for i in range(m - 1, -1, -1):
         s = x[i]
-        for k in range(i + 1, m):
+        for k in range(i + 1, stop[i]):
             if start[k] <= i:
                 s -= A[k, i] * x[k]
         x[i] = s / A[i, i]

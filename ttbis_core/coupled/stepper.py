@@ -23,16 +23,19 @@ once) and ``U = [a_c]`` moves with the wheels. By the Woodbury identity
 
     y = z - S0^-1 U w,   z = S0^-1 b,   (diag(1/k) + U^T S0^-1 U) w = U^T z,
 
-a step costs one banded solve of the line, one of the vehicle and a dense system of one
-row per wheel. With the creep forces (``contact.lateral = "creep"``) the vehicle's ``K``
-and ``C`` are not symmetric (the yaw coupling of the creep forces): the identity holds for
-any invertible ``S0``, the vehicle's block is then factored by a banded LU with partial
-pivoting and the wheels' system, whose vehicle part ``E^T S0_v^-1 E`` is not symmetric, is
-assembled in full and solved by a dense LU (``Operators.symmetric``); the line's part and
-everything else are the same, and the symmetric path is unchanged (its results bit for
-bit, its cost the same). Measured (CPU per step, the best of 5): the case ``discrete`` 39
-us with creep as with the springs; the 8-car viaduct 205 us against 193 us (the wheels'
-LU of 64 rows).
+a step costs one banded solve of the line, one of the vehicle and a dense system of one row
+per wheel. The vehicle's solve is a product with its ``S0^-1``, kept dense from the factor,
+over each row's non-zero columns (the cars of a train are uncoupled, so a row reaches its
+own car: independent sums that vectorise, where the banded substitution is a chain of
+dependent ones; :func:`_inverse_product`). With the creep forces (``contact.lateral =
+"creep"``) the vehicle's ``K`` and ``C`` are not symmetric (the yaw coupling of the creep
+forces): the identity holds for any invertible ``S0``, the vehicle's block is then factored
+by a banded LU with partial pivoting (the inverse is taken from it) and the wheels' system,
+whose vehicle part ``E^T S0_v^-1 E`` is not symmetric, is assembled in full and solved by a
+dense LU (``Operators.symmetric``); the line's part and everything else are the same, and
+the symmetric path is unchanged (its results bit for bit, its cost the same, when it was
+made). Measured (CPU per step, the best of 5): the case ``discrete`` 39 us with creep as
+with the springs; the 8-car viaduct 205 us against 193 us (the wheels' LU of 64 rows).
 
 Once every wheel is far beyond the line's end (past the continuation's tabulated bays,
 where its shapes on the line are 0), the line and the vehicle are uncoupled and the line
@@ -44,7 +47,7 @@ longer step's error, of second order: ``tests/test_free_line.py``).
 ``U^T S0^-1 U`` needs the entries of the line's ``S0^-1`` between the rail
 DOFs under the wheels: each rail DOF's column is solved once, when a wheel first needs it,
 and kept on the DOFs within ``window`` of it in the line's numbering along x (beyond, the
-entries have decayed below rounding: see :func:`ttbis_core.coupled.system.window_size`).
+entries are below 1e-10 of the diagonal: see :func:`ttbis_core.coupled.system.window_size`).
 At every step each wheel's row ``S0^-1 a_c`` over its window is summed once from the kept
 columns of its element's DOFs (:func:`_influence`); the wheels' system reads its entries
 from those rows and the correction ``S0^-1 U w`` adds them, so neither is a second solve.
@@ -87,7 +90,7 @@ import numpy as np
 from numba import njit
 
 from ..kernel import _buffers, _profile, _record
-from .band import address, lu_band_solve, lu_solve, solve, solve_column, spd_solve
+from .band import address, lu_solve, solve_column, spd_solve
 from .bubble import flexibility
 from .hertz import solve as hertz_solve
 
@@ -114,7 +117,8 @@ class Mesh(NamedTuple):
         For every line DOF its number among the rail DOFs, -1 for the others.
     window : int
         A rail DOF ``q``'s column of ``S0^-1`` is kept on the DOFs ``q - window`` to
-        ``q + window`` (the line is numbered along x; beyond, it is below rounding).
+        ``q + window`` (the line is numbered along x; beyond, it is below 1e-10 of the
+        diagonal, :data:`ttbis_core.coupled.system.WINDOW_TOLERANCE`).
     rail_EI : float
         The rails' flexural rigidity (N m^2), for the element's own deflection under a
         wheel (:mod:`ttbis_core.coupled.bubble`).
@@ -234,6 +238,12 @@ class Operators(NamedTuple):
         The row interchanges of the vehicle's LU (int64; empty for the Cholesky).
     vehicle_lower : int
         Sub-diagonals of the vehicle's ``S0`` (for its LU; 0 for the Cholesky).
+    vehicle_inverse : numpy.ndarray
+        The vehicle's ``S0^-1`` (dense), by which the step solves: a product over each
+        row's non-zero columns (:func:`_inverse_product`).
+    vehicle_reach : numpy.ndarray
+        ``(vehicle DOFs, 2)`` int64: the columns ``lo..hi-1`` outside which a row of
+        ``vehicle_inverse`` is 0 (the cars of a train are uncoupled: a row reaches its car).
     """
 
     line_factor: np.ndarray
@@ -256,6 +266,8 @@ class Operators(NamedTuple):
     symmetric: bool
     vehicle_pivots: np.ndarray
     vehicle_lower: int
+    vehicle_inverse: np.ndarray
+    vehicle_reach: np.ndarray
 
 
 class Extras(NamedTuple):
@@ -419,6 +431,25 @@ def _inertia_damping_add(out, f, products, xy, x, y, skip):
         out[i] = sm + sc
 
 
+@njit(cache=True, fastmath=True)
+def _inverse_product(inverse, reach, x, scratch):
+    """``x = inverse x`` in place, each row over its non-zero columns ``reach[i]``.
+
+    The vehicle's solve by its inverse: the rows are independent sums over contiguous
+    views (they vectorise), where a banded substitution is a chain of dependent ones
+    (measured, the 8-car train's 248 DOFs: 1.9 against 7.1 us).
+    """
+    for j in range(x.size):
+        scratch[j] = x[j]
+    for i in range(x.size):
+        lo, hi = reach[i, 0], reach[i, 1]
+        row, part = inverse[i, lo:hi], scratch[lo:hi]
+        s = 0.0
+        for j in range(row.size):
+            s += row[j] * part[j]
+        x[i] = s
+
+
 @njit(cache=True)
 def _newmark_update(b, y, v, acc, inertia, damping, lo, hi, h, c0, c2, n0, n1, n2):
     """Rows ``lo..hi-1``: Newmark's new state from the solution ``b`` of a step ``h``.
@@ -451,15 +482,6 @@ def _pair_up(x, y, xy):
 
 
 @njit(cache=True)
-def _polynomial(coef, xi):
-    """``sum_p coef[p] xi^p`` (Horner)."""
-    v = 0.0
-    for p in range(coef.size - 1, -1, -1):
-        v = v * xi + coef[p]
-    return v
-
-
-@njit(cache=True)
 def beyond(x, side, mesh, dofs, shape):
     """A wheel at ``x`` beyond the line's ends, on the track that goes on there.
 
@@ -487,39 +509,58 @@ def beyond(x, side, mesh, dofs, shape):
     float
         ``f`` (m/N).
     """
-    xs = mesh.x
-    ne = xs.size - 1
-    end = 1 if x >= xs[ne] else 0
-    d = x - xs[ne] if end == 1 else xs[0] - x
-    h = mesh.beyond_length[end]
-    n = mesh.beyond_transfer.shape[1]
-    per_bay = mesh.beyond_per_bay
-    e = int(d / h)
-    xi = d / h - e
-    far = e >= n
-    if far:
-        e = n - per_bay + (e - n) % per_bay
-    node = ne - 1 if end == 1 else 0
-    first = 2 if end == 1 else 0
-    dofs[0], dofs[1], dofs[2], dofs[3] = (
-        mesh.dofs[side, node, first],
-        mesh.dofs[side, node, first + 1],
-        0,
-        0,
-    )
-    sign = 1.0 if end == 1 else -1.0  # the slope along d is -theta at the start
-    if far:
-        shape[0], shape[1] = 0.0, 0.0
-    else:
-        shape[0] = _polynomial(mesh.beyond_transfer[end, e, 0], xi)
-        shape[1] = sign * _polynomial(mesh.beyond_transfer[end, e, 1], xi)
-    shape[2], shape[3] = 0.0, 0.0
-    own = flexibility(xi, h, mesh.rail_EI, mesh.rail_kGA)
-    return _polynomial(mesh.beyond_flexibility[end, e], xi) + own
+    beta = np.zeros(1)
+    rows = np.zeros(1, dtype=np.int64)
+    positions, sides = np.full(1, x), np.full(1, side)
+    _beyond_rows(positions, sides, rows, 1, mesh, dofs.reshape(1, 4), shape.reshape(1, 4), beta)
+    return beta[0]
 
 
 @njit(cache=True)
-def locate(t, mesh, wheels, speed, active, dofs, shape, on, beta):
+def _beyond_rows(x, side, rows, count, mesh, dofs, shape, beta):
+    """:func:`beyond` for the wheels ``rows[:count]``, at ``x[c]`` on ``side[c]``.
+
+    Each wheel's DOFs, weights and flexibility go into its rows of ``dofs``, ``shape`` and
+    ``beta``. All of a step's wheels beyond the line in one call: a call per wheel, with
+    the mesh's arrays for arguments, cost more than the work (measured: 64 wheels 8-10 us
+    a step against 1.3 us in one loop).
+    """
+    xs = mesh.x
+    ne = xs.size - 1
+    n = mesh.beyond_transfer.shape[1]
+    per_bay = mesh.beyond_per_bay
+    transfer, table = mesh.beyond_transfer, mesh.beyond_flexibility
+    for k in range(count):
+        c = rows[k]
+        end = 1 if x[c] >= xs[ne] else 0
+        d = x[c] - xs[ne] if end == 1 else xs[0] - x[c]
+        h = mesh.beyond_length[end]
+        e = int(d / h)
+        xi = d / h - e
+        far = e >= n
+        if far:
+            e = n - per_bay + (e - n) % per_bay
+        node = ne - 1 if end == 1 else 0
+        first = 2 if end == 1 else 0
+        dofs[c, 0] = mesh.dofs[side[c], node, first]
+        dofs[c, 1] = mesh.dofs[side[c], node, first + 1]
+        dofs[c, 2], dofs[c, 3] = 0, 0
+        sign = 1.0 if end == 1 else -1.0  # the slope along d is -theta at the start
+        shape[c, 0], shape[c, 1], shape[c, 2], shape[c, 3] = 0.0, 0.0, 0.0, 0.0
+        if not far:
+            for i in range(2):
+                v = 0.0
+                for p in range(transfer.shape[3] - 1, -1, -1):
+                    v = v * xi + transfer[end, e, i, p]
+                shape[c, i] = v if i == 0 else sign * v
+        f = 0.0
+        for p in range(table.shape[2] - 1, -1, -1):
+            f = f * xi + table[end, e, p]
+        beta[c] = f + flexibility(xi, h, mesh.rail_EI, mesh.rail_kGA)
+
+
+@njit(cache=True)
+def locate(t, mesh, wheels, speed, active, dofs, shape, on, beta, positions, rows):
     """Where every wheel is at ``t``: its rail element's DOFs, shape functions, flexibility.
 
     Parameters
@@ -545,17 +586,23 @@ def locate(t, mesh, wheels, speed, active, dofs, shape, on, beta):
         Receives the flexibility in series under each wheel (m/N): the clamped element's
         on the line (:func:`ttbis_core.coupled.bubble.flexibility`), the continuation's
         beyond it, 0 on rigid ground.
+    positions, rows : numpy.ndarray
+        Scratch (float, int64; a row per wheel): the wheels' positions and those beyond
+        the line on the continuation (:func:`_beyond_rows`, one call for them all).
     """
     xs = mesh.x
     ne = xs.size - 1
+    outside = 0
     for c in range(wheels.x0.size):
         x = wheels.x0[c] + speed * t
+        positions[c] = x
         inside = x > xs[0] and x < xs[ne]
         on[c] = inside or mesh.beyond_per_bay > 0
         beta[c] = 0.0
         if not inside:
             if mesh.beyond_per_bay > 0:
-                beta[c] = beyond(x, wheels.side[c], mesh, dofs[c], shape[c])
+                rows[outside] = c
+                outside += 1
                 continue
             for i in range(4):
                 dofs[c, i] = 0
@@ -576,6 +623,8 @@ def locate(t, mesh, wheels, speed, active, dofs, shape, on, beta):
             for p in range(3, -1, -1):
                 v = v * xi + mesh.coef[s, e, i, p]
             shape[c, i] = v
+    if outside > 0:
+        _beyond_rows(positions, wheels.side, rows, outside, mesh, dofs, shape, beta)
 
 
 @njit(cache=True)
@@ -608,34 +657,41 @@ def _span(mesh):
 
 
 @njit(cache=True, fastmath=True)
-def _influence(c, dofs, shape, W, rail_index, columns, U, first, size):
-    """Wheel ``c``'s rail part of ``S0^-1 a_c`` (sign reversed) over its window, into ``U[c]``.
+def _influence(on, k, dofs, shape, W, rail_index, columns, U, first, size):
+    """Each wheel's rail part of ``S0^-1 a_c`` (sign reversed) over its window, into ``U[c]``.
 
     ``U[c, p - first[c]] = sum_i shape[c, i] S0^-1[p, dofs[c, i]]`` for the line DOFs ``p``
     within the window of the element's DOFs (``size[c]`` of them from ``first[c]``): the
     wheel's entries of ``U^T S0^-1 U`` against every other wheel and its share of the
-    correction ``S0^-1 U w`` are then read from one short row. ``W`` is the window,
-    ``rail_index`` the mesh's (arrays, not the mesh: a call passes no large structure).
+    correction ``S0^-1 U w`` are then read from one short row. ``size[c]`` is 0 for a
+    wheel off the line (``on[c]`` False), a prescribed force (``k[c]`` 0) and a wheel
+    whose shapes are all 0 (far beyond the line). ``W`` is the window, ``rail_index`` the
+    mesh's (arrays, not the mesh: the call passes no large structure); all the wheels in
+    one call (a call per wheel cost about 90 ns, measured).
     """
-    lo, hi = rail_index.size, -1
-    for i in range(4):
-        if shape[c, i] != 0.0:  # a held DOF has a zero shape
-            lo = min(lo, dofs[c, i])
-            hi = max(hi, dofs[c, i])
-    first[c] = lo - W
-    size[c] = max(0, hi - lo + 2 * W + 1)
-    u = U[c]
-    for p in range(size[c]):
-        u[p] = 0.0
-    for i in range(4):
-        if shape[c, i] != 0.0:
-            q = dofs[c, i]
-            column = columns[rail_index[q]]
-            shift = q - W - first[c]
-            part = u[shift : shift + 2 * W + 1]  # a view: its index is never negative
-            scale = shape[c, i]
-            for m in range(2 * W + 1):
-                part[m] += scale * column[m]
+    for c in range(on.size):
+        lo, hi = rail_index.size, -1
+        for i in range(4):
+            if shape[c, i] != 0.0:  # a held DOF has a zero shape
+                lo = min(lo, dofs[c, i])
+                hi = max(hi, dofs[c, i])
+        size[c] = 0
+        if not (on[c] and k[c] > 0.0 and hi >= 0):
+            continue
+        first[c] = lo - W
+        size[c] = hi - lo + 2 * W + 1
+        u = U[c]
+        for p in range(size[c]):
+            u[p] = 0.0
+        for i in range(4):
+            if shape[c, i] != 0.0:
+                q = dofs[c, i]
+                column = columns[rail_index[q]]
+                shift = q - W - first[c]
+                part = u[shift : shift + 2 * W + 1]  # a view: its index is never negative
+                scale = shape[c, i]
+                for m in range(2 * W + 1):
+                    part[m] += scale * column[m]
 
 
 @njit(cache=True)
@@ -874,6 +930,9 @@ def run(
     _pair_up(inertia, damping, xy)
     scratch = np.empty(nl)
     active = np.zeros(nc, dtype=np.int64)
+    positions = np.empty(nc)  # locate's scratch
+    vehicle_scratch = np.empty(nv)
+    outside = np.empty(nc, dtype=np.int64)
     dofs = np.zeros((nc, 4), dtype=np.int64)
     shape = np.zeros((nc, 4))
     on = np.zeros(nc, dtype=np.bool_)
@@ -903,7 +962,7 @@ def run(
     for step in range(nsteps + 1):
         t = step * dt
         # part: wheel geometry and contact laws
-        locate(t, mesh, wheels, speed, active, dofs, shape, on, beta)
+        locate(t, mesh, wheels, speed, active, dofs, shape, on, beta, positions, outside)
         _laws(wheels, beta, kc, pc)
         _roughness(t, wheels, prof, speed, r)
         if prof.lateral_on:
@@ -931,10 +990,7 @@ def run(
                 line_scaled = free.scaled if free_now else ops.line_scaled
                 ops.line_solver(address(line_scaled), address(b), nl, ops.line_split)
             # part: vehicle solve
-            if ops.symmetric:
-                solve(ops.vehicle_factor, b[nl:])
-            else:
-                lu_band_solve(ops.vehicle_factor, ops.vehicle_pivots, ops.vehicle_lower, b[nl:])
+            _inverse_product(ops.vehicle_inverse, ops.vehicle_reach, b[nl:], vehicle_scratch)
             # the wheels' small system
             # part: wheels' right-hand side and new columns
             for c in range(nc):
@@ -949,11 +1005,7 @@ def run(
                                 _column(dofs[c, i], mesh, ops, window_store, have, scratch)
                 g[c] = s
             # part: wheels' rows over their windows
-            for c in range(nc):
-                if on[c] and wheels.k[c] > 0.0:
-                    _influence(c, dofs, shape, W, rail_index, window_store, U, first, size)
-                else:
-                    size[c] = 0
+            _influence(on, wheels.k, dofs, shape, W, rail_index, window_store, U, first, size)
             # part: wheels' matrix
             _wheel_matrix(
                 H,

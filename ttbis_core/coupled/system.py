@@ -60,7 +60,7 @@ from ..registry import model_part
 from ..vehicles import SIDES, train_length
 from . import band
 from .bubble import flexibilities
-from .stepper import Extras, Mesh, Operators, Wheels, beyond, product_layout
+from .stepper import Extras, Mesh, Operators, Wheels, _nonzero_reach, beyond, product_layout
 
 if TYPE_CHECKING:
     from ..params import Scenario
@@ -73,8 +73,12 @@ if TYPE_CHECKING:
 ACCELERATIONS = ("bridge",)
 #: the train starts with its last axle this far past the start of the line (m)
 START_MARGIN = 5.0
-#: entries of the line's inverse below this fraction of the diagonal are rounding (window)
-WINDOW_TOLERANCE = 1e-14
+#: entries of the line's inverse below this fraction of the diagonal are dropped (window).
+#: Measured: a column decays about 30 times per 8 DOFs down to about 1e-14, then slowly (the
+#: rounding of its solve): 1e-14 took 104 DOFs (case discrete), 1e-12 66, 1e-10 58; every
+#: channel above 1e-6 of its unit's largest peak moved by at most 1.6e-7 of its peak at
+#: 1e-10 and 1.0e-7 at 1e-12 (case discrete 1.6 s, viaduct 1.5 s), the level of rounding
+WINDOW_TOLERANCE = 1e-10
 #: a vehicle matrix whose entries differ from its transpose's by more than this fraction of
 #: its largest entry is factored by LU (the creep forces make it so; an assembled spring-
 #: damper matrix is symmetric to rounding)
@@ -250,7 +254,7 @@ def _rail_index(line, n_line, rank):
 
 
 def window_size(factor: np.ndarray, rail: np.ndarray, samples: int = 9) -> int:
-    """DOFs (in the line's numbering) beyond which a rail DOF's column of ``S0^-1`` is rounding.
+    """DOFs (in the line's numbering) beyond which a rail DOF's column of ``S0^-1`` is negligible.
 
     The columns of ``S0^-1`` at ``samples`` rail DOFs spread along the line (the first and
     the last among them) are solved; the window is the largest distance in DOF numbers at
@@ -875,6 +879,11 @@ class CoupledSystem:
             col = np.ascontiguousarray(Z[:, j])
             vehicle.solve(col)
             Z[:, j] = col
+        inverse = np.eye(self.n - nl)
+        for j in range(inverse.shape[1]):
+            col = np.ascontiguousarray(inverse[:, j])
+            vehicle.solve(col)
+            inverse[:, j] = col
         index = _rail_index(self.line, nl, self.rank)
         window = window_size(line_factor, np.flatnonzero(index >= 0))
         pattern = sparse.csr_matrix(abs(self.M) + abs(self.C))
@@ -905,6 +914,8 @@ class CoupledSystem:
             vehicle.symmetric,
             vehicle.pivots,
             vehicle.lower,
+            np.ascontiguousarray(inverse),
+            _nonzero_reach(inverse),
         )
         mesh = self._mesh(index, window)
         cs = self.contacts
