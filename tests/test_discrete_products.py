@@ -2,9 +2,10 @@
 
 :func:`ttbis_core.coupled.stepper.product_layout` pairs the rows of the line's two mirror
 sides, so :func:`ttbis_core.coupled.stepper._inertia_damping_add` sums a row of each side
-in one pass over one list of columns. Checked against SciPy's ``f + M x + C y``: on random
-matrices whose sides mirror each other's pattern (paired) or not (every row unpaired), and
-on the case ``discrete``'s own ``M`` and ``C``.
+in one pass over the columns below the diagonal, using each entry for its transpose too.
+Checked against SciPy's ``f + M x + C y``: on random matrices whose sides mirror each
+other's pattern and are symmetric (paired), or not (every row unpaired), and on the case
+``discrete``'s own ``M`` and ``C`` (symmetric to rounding).
 """
 
 from __future__ import annotations
@@ -18,20 +19,26 @@ from ttbis_core import coupled
 from ttbis_core.coupled import stepper
 
 
-def _block(size, rng, density=0.3):
-    """A random sparse square block with a full diagonal."""
-    A = sparse.random(size, size, density=density, random_state=rng) + sparse.eye(size)
-    return sparse.csr_matrix(A)
+def _block(size, rng, density=0.3, symmetric=True):
+    """A random sparse square block with a full diagonal (symmetric: as the line's)."""
+    A = sparse.random(size, size, density=density, random_state=rng)
+    A = A + A.T if symmetric else A
+    return sparse.csr_matrix(A + sparse.eye(size))
 
 
-def _system(h, vehicle, rng, mirror=True):
-    """``M`` and ``C``: two line sides of ``h`` rows (one pattern if ``mirror``), a vehicle."""
-    side = _block(h, rng)
-    other = side.copy() if mirror else _block(h, rng)
-    other.data = rng.standard_normal(other.data.size)  # same pattern, other values
+def _system(h, vehicle, rng, mirror=True, symmetric=True):
+    """``M`` and ``C``: two line sides of ``h`` rows (one pattern if ``mirror``), a vehicle.
+
+    The values of the second side and of ``C`` are functions of each entry of the first
+    side's ``M`` (the same pattern, other values, symmetric when it is); ``symmetric``
+    False makes the sides' blocks non-symmetric.
+    """
+    side = _block(h, rng, symmetric=symmetric)
+    other = side.copy() if mirror else _block(h, rng, symmetric=symmetric)
+    other.data = np.sin(3.0 * other.data) + other.data**2  # same pattern, other values
     M = sparse.block_diag([side, other, _block(vehicle, rng)], format="csr")
     C = M.copy()
-    C.data = rng.standard_normal(C.data.size)
+    C.data = np.cos(5.0 * C.data) - 0.5
     C.eliminate_zeros()
     return M, C
 
@@ -55,13 +62,18 @@ def _products(layout, f, x, y):
     return out
 
 
-@pytest.mark.parametrize("mirror", [True, False])
-def test_the_paired_products_are_scipys(mirror):
+@pytest.mark.parametrize(
+    ("mirror", "symmetric"),
+    [(True, True), (False, True), (True, False)],
+    ids=["mirror sides", "other sides", "mirror sides, not symmetric"],
+)
+def test_the_paired_products_are_scipys(mirror, symmetric):
     rng = np.random.default_rng(3)
     h, vehicle = 40, 9
-    M, C = _system(h, vehicle, rng, mirror)
+    M, C = _system(h, vehicle, rng, mirror, symmetric)
+    assert (abs(M - M.T).max() == 0) == symmetric
     layout = _layout(M, C, 2 * h, h)
-    assert layout.pairs == (h if mirror else 0)
+    assert layout.pairs == (h if mirror and symmetric else 0)
     f, x, y = rng.standard_normal((3, 2 * h + vehicle))
     expected = f + M @ x + C @ y
     got = _products(layout, f, x, y)
