@@ -83,7 +83,16 @@ def _repeat_line_solve(ops, x0, x, times):
     """The line's solve (the step's, generated for its bandwidth) ``times`` times."""
     for _ in range(times):
         x[:] = x0  # a solution solved again shrinks into subnormal numbers: slow
-        ops.line_solver(band.address(ops.line_scaled), band.address(x), x.size, ops.line_split)
+        ops.line_solver(
+            band.address(ops.line_scaled),
+            band.address(x),
+            x.size,
+            ops.line_split,
+            band.address(ops.line_packed),
+            band.address(ops.line_regions),
+            ops.line_regions.shape[0],
+            ops.line_packed.size,
+        )
 
 
 @njit

@@ -171,7 +171,7 @@ def free_line(system, ops, mesh, wheels, nsteps, every, ratio=None) -> stepper.F
     elif isinstance(ratio, bool) or int(ratio) != ratio or ratio < 1:
         raise ParameterError(f"free_ratio = {ratio!r}: a whole number of at least 1 (1: none)")
     ratio = int(ratio)
-    never = stepper.FreeLine(nsteps + 1, nsteps + 1, 1, ops.line_scaled)
+    never = stepper.FreeLine(nsteps + 1, nsteps + 1, 1, ops.line_scaled, ops.line_packed)
     stored = every <= nsteps  # else only the first step is stored
     fits = [d for d in range(1, ratio + 1) if d * ops.dt <= FREE_LINE_STEP * (1 + 1e-9)]
     fits = [d for d in fits if not stored or every % d == 0]
@@ -185,8 +185,9 @@ def free_line(system, ops, mesh, wheels, nsteps, every, ratio=None) -> stepper.F
     stop = start + (nsteps - start) // ratio * ratio
     if start >= nsteps or stop <= start:
         return never
-    factor = system.line_factor(ratio * ops.dt)
-    return stepper.FreeLine(start, stop, ratio, band.scaled_factor(factor))
+    scaled = band.scaled_factor(system.line_factor(ratio * ops.dt))
+    packed = band.pack(scaled, ops.line_split, ops.line_regions)
+    return stepper.FreeLine(start, stop, ratio, scaled, packed)
 
 
 def _check_time(ops, nsteps, max_seconds):

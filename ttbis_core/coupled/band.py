@@ -523,7 +523,7 @@ def lu_solve(A, x):
 
 
 # ---------------------------------------------------------------------------------------
-# The split solve with its chains in registers, generated for one half-bandwidth.
+# The split solve with its chains in registers, generated for each bandwidth it needs.
 #
 # A row of the solve is short (``b`` products) and the next row needs its result, so the
 # loops above spend their time on loads and stores of the few entries in flight and on
@@ -535,14 +535,10 @@ def lu_solve(A, x):
 #: largest half-bandwidth solved with its entries in registers (two blocks of ``b`` entries
 #: in flight fit the 32 vector registers of x86-64 with AVX-512 up to about 14)
 MAX_ROTATED = 14
-#: the solver's C signature: ``(A, x, n, h)`` with ``A`` ``(n, b + 1)`` C-ordered
-_SOLVER_SIGNATURE = types.void(
-    types.CPointer(types.float64), types.CPointer(types.float64), types.intp, types.intp
-)
 
 
 def scaled_factor(L: np.ndarray) -> np.ndarray:
-    """The factor scaled by its pivots, for :func:`split_solver`.
+    """The factor scaled by its pivots, for :func:`region_solver`.
 
     Parameters
     ----------
@@ -587,65 +583,6 @@ def _window(name, b):
     return ", ".join(f"{name}{k}" for k in range(b))
 
 
-def _rotated_source(b: int) -> str:
-    """Python source of the split solve with ``b`` entries per block in local variables.
-
-    Block 0 is ``x[:h]`` (its entries in flight ``p0..``), block 1 ``x[h:]`` (``q0..``);
-    rows ``0..m-1`` of both are taken together, the rest of each block by the loops of
-    :func:`_forward_scaled` and :func:`_backward_scaled`.
-    """
-    blocks = (("p", "x0", "A0"), ("q", "x1", "A1"))
-    lines = [
-        "def solve(a_ptr, x_ptr, n, h):",
-        f"    A = carray(a_ptr, (n, {b + 1}))",
-        "    x = carray(x_ptr, (n,))",
-        f"    m = max(0, min(h, n - h) - {b + 1})",
-        "    x0, x1, A0, A1 = x[:h], x[h:], A[:h], A[h:]",
-        "    if m > 0:",
-    ]
-    add = lines.append
-    for s, xs, _ in blocks:  # forward: the pending sums of rows j..j+b-1
-        add(f"        {_window(s, b)} = " + ", ".join(f"{xs}[{k}]" for k in range(b)))
-    add("        for j in range(m):")
-    for s, xs, As in blocks:
-        add(f"            {xs}[j] = {s}0 * {As}[j, 0]")
-    for s, xs, As in blocks:
-        new = [f"{s}{k + 1} - {As}[j, {k + 1}] * {s}0" for k in range(b - 1)]
-        new.append(f"{xs}[j + {b}] - {As}[j, {b}] * {s}0")
-        add(f"            {_window(s, b)} = " + ", ".join(new))
-    for s, xs, _ in blocks:
-        add(f"        {', '.join(f'{xs}[m + {k}]' for k in range(b))} = {_window(s, b)}")
-    add("    _forward_scaled(A0, x0, m, h)")
-    add("    _forward_scaled(A1, x1, m, n - h)")
-    add("    _backward_scaled(A0, x0, m, h)")
-    add("    _backward_scaled(A1, x1, m, n - h)")
-    add("    if m > 0:")
-    for s, xs, _ in blocks:  # backward: the last b solved entries
-        add(f"        {_window(s, b)} = " + ", ".join(f"{xs}[m + {k}]" for k in range(b)))
-    add("        for j in range(m - 1, -1, -1):")
-    for s, xs, As in blocks:
-        terms = "".join(f" - {As}[j, {i}] * {s}{i - 1}" for i in range(b, 0, -1))
-        add(f"            {s}new = {xs}[j] * {As}[j, 0]{terms}")
-    for s, xs, _ in blocks:
-        add(f"            {xs}[j] = {s}new")
-        shifted = [f"{s}new"] + [f"{s}{k}" for k in range(b - 1)]
-        add(f"            {_window(s, b)} = " + ", ".join(shifted))
-    return "\n".join(lines) + "\n"
-
-
-_GENERIC_SOURCE = """def solve(a_ptr, x_ptr, n, h):
-    A = carray(a_ptr, (n, b1))
-    x = carray(x_ptr, (n,))
-    x0, x1, A0, A1 = x[:h], x[h:], A[:h], A[h:]
-    _forward_scaled(A0, x0, 0, h)
-    _forward_scaled(A1, x1, 0, n - h)
-    _backward_scaled(A0, x0, 0, h)
-    _backward_scaled(A1, x1, 0, n - h)
-"""
-
-_SOLVERS: dict[int, object] = {}
-
-
 def _source_directory() -> Path | None:
     """A writable directory for the generated sources (numba caches their compiled code
     beside them), or None: then each process compiles its solver again (about 1 s)."""
@@ -676,51 +613,9 @@ def _source_file(source: str) -> str | None:
     return str(path)
 
 
-def split_solver(b: int):
-    """The compiled split solve for half-bandwidth ``b`` (made once per process and ``b``).
-
-    Up to :data:`MAX_ROTATED` the rows' entries in flight are kept in local variables
-    (:func:`_rotated_source`), beyond it the plain loops are used. The solver is a C
-    function (a numba ``cfunc``): a compiled loop takes it as an argument without being
-    compiled again for each ``b``. Its generated source is written to a user cache
-    directory (``$NUMBA_CACHE_DIR`` or ``$XDG_CACHE_HOME`` or ``~/.cache``, under
-    ``ttbis/band``), where numba caches its compiled code; without a writable directory it
-    is compiled in every process.
-
-    Parameters
-    ----------
-    b : int
-        Half-bandwidth (``A.shape[1] - 1``).
-
-    Returns
-    -------
-    numba.core.ccallback.CFunc
-        ``solve(A_ptr, x_ptr, n, h)``: solves ``L L^T y = x`` in place for the scaled factor
-        ``A`` (:func:`scaled_factor`) of two uncoupled blocks split at ``h``
-        (:func:`split_point`); call it from compiled code with :func:`address`.
-    """
-    if b not in _SOLVERS:
-        namespace = {
-            "__name__": __name__,  # numba's cache rebuilds the function's environment here
-            "carray": carray,
-            "max": max,
-            "min": min,
-            "b1": b + 1,
-            "_forward_scaled": _forward_scaled,
-            "_backward_scaled": _backward_scaled,
-        }
-        rotated = 1 <= b <= MAX_ROTATED
-        source = _rotated_source(b) if rotated else _GENERIC_SOURCE.replace("b1", str(b + 1))
-        path = _source_file(source)
-        exec(compile(source, path or f"<band solve b={b}>", "exec"), namespace)
-        solver = cfunc(_SOLVER_SIGNATURE, fastmath={"contract"}, cache=path is not None)
-        _SOLVERS[b] = solver(namespace["solve"])
-    return _SOLVERS[b]
-
-
 @intrinsic
 def address(typingctx, array):
-    """The data pointer of a contiguous array (compiled code only), for :func:`split_solver`.
+    """The data pointer of a contiguous array (compiled code only), for :func:`region_solver`.
 
     Parameters
     ----------
@@ -741,3 +636,205 @@ def address(typingctx, array):
         return context.make_array(sig.args[0])(context, builder, args[0]).data
 
     return signature, codegen
+
+
+# ---------------------------------------------------------------------------------------
+# The split solve by regions of rows, each with its own bandwidth.
+#
+# The line's factor has the bridge's half-bandwidth (9 on the cases' lines: the girder's
+# DOFs between the rail's), but on the approaches its columns reach 5 rows. Cut into
+# regions of rows, each stored with its own bandwidth (:func:`regions`), the solve reads
+# and multiplies only the band that is there. A region's forward pass starts from the
+# pending sums in ``x`` and leaves its own there (the rows after it), its backward pass
+# starts from the last solved entries, so the regions chain exactly; a row beyond a
+# region's bandwidth is 0 in its columns, so the result is the one-bandwidth solve's.
+
+#: rows per block of the cut (a region is a run of blocks of one bandwidth)
+REGION_ROWS = 32
+#: the region solver's C signature: ``(A, x, n, h, P, R, regions, size)``: the full scaled
+#: factor, the right-hand side, the sides' split, the packed regions and their table
+_REGION_SIGNATURE = types.void(
+    types.CPointer(types.float64),
+    types.CPointer(types.float64),
+    types.intp,
+    types.intp,
+    types.CPointer(types.float64),
+    types.CPointer(types.int64),
+    types.intp,
+    types.intp,
+)
+
+
+def regions(A: np.ndarray, h: int) -> tuple[np.ndarray, np.ndarray]:
+    """Cut the scaled factor of two mirror sides into regions of their own bandwidth.
+
+    Rows ``0..m-1`` of each side (``m = h - b - 1``; the last rows are solved by the
+    plain loops) are cut into blocks of :data:`REGION_ROWS`; a block's bandwidth is the
+    largest reach of its columns on either side, and consecutive blocks of one bandwidth
+    make a region.
+
+    Parameters
+    ----------
+    A : numpy.ndarray
+        Scaled factor (:func:`scaled_factor`), ``(n, b + 1)``.
+    h : int
+        First row of the second side (:func:`split_point`).
+
+    Returns
+    -------
+    packed : numpy.ndarray
+        Each region's rows of the first side, then of the second, with their bandwidth's
+        ``w + 1`` columns (C order, one after the other).
+    table : numpy.ndarray
+        ``(regions, 5)`` int64: first row, end row, bandwidth ``w``, the offsets of the
+        two sides' rows in ``packed``. No regions (the plain loops solve everything) when
+        the two sides differ in length, are short, or the band is wider than
+        :data:`MAX_ROTATED`.
+    """
+    n, b1 = A.shape
+    m = h - b1
+    if 2 * h != n or m < REGION_ROWS or b1 - 1 > MAX_ROTATED:
+        return np.zeros(1), np.zeros((0, 5), dtype=np.int64)
+    nonzero = (A[:, 1:] != 0.0)[:, ::-1]
+    reach = np.where(nonzero.any(axis=1), b1 - 1 - np.argmax(nonzero, axis=1), 0)
+    reach = np.maximum(reach[:h], reach[h:])
+    starts = np.arange(0, m, REGION_ROWS)
+    width = np.maximum(np.maximum.reduceat(reach[:m], starts), 1)
+    cuts = np.flatnonzero(np.diff(width)) + 1
+    table, packed, offset = [], [], 0
+    for first, last in zip(np.r_[0, cuts], np.r_[cuts, starts.size], strict=True):
+        lo, hi = int(starts[first]), int(min(m, starts[last - 1] + REGION_ROWS))
+        w = int(width[first])
+        sides = [np.ascontiguousarray(A[s + lo : s + hi, : w + 1]) for s in (0, h)]
+        table.append((lo, hi, w, offset, offset + sides[0].size))
+        packed += [sides[0].ravel(), sides[1].ravel()]
+        offset += 2 * sides[0].size
+    return np.concatenate(packed), np.array(table, dtype=np.int64)
+
+
+def pack(A: np.ndarray, h: int, table: np.ndarray) -> np.ndarray:
+    """The scaled factor ``A`` packed in the regions ``table`` of another of its pattern.
+
+    Raises
+    ------
+    ValueError
+        When ``A`` has an entry beyond a region's bandwidth (another pattern).
+    """
+    packed = []
+    for lo, hi, w, _, _ in table:
+        for s in (0, h):
+            rows = A[s + lo : s + hi]
+            if np.any(rows[:, w + 1 :] != 0.0):
+                raise ValueError(f"the factor reaches beyond the region {lo}..{hi}'s band {w}")
+            packed.append(np.ascontiguousarray(rows[:, : w + 1]).ravel())
+    return np.concatenate(packed) if packed else np.zeros(1)
+
+
+def _region_source(b: int, widths: tuple[int, ...]) -> str:
+    """Python source of the region solve for a factor of half-bandwidth ``b``.
+
+    Each bandwidth in ``widths`` has its forward and backward passes with the entries in
+    flight in local variables (``p..`` the first side, ``q..`` the second): a region's
+    rows of both sides are taken together, the rows after the last region by the loops of
+    :func:`_forward_scaled` and :func:`_backward_scaled`.
+    """
+    blocks = (("p", "y0", "F0"), ("q", "y1", "F1"))
+    lines = [
+        "def solve(a_ptr, x_ptr, n, h, p_ptr, r_ptr, nr, size):",
+        f"    A = carray(a_ptr, (n, {b + 1}))",
+        "    x = carray(x_ptr, (n,))",
+        "    P = carray(p_ptr, (size,))",
+        "    R = carray(r_ptr, (max(nr, 1), 5))",
+        "    x0, x1, A0, A1 = x[:h], x[h:], A[:h], A[h:]",
+        "    m = R[nr - 1, 1] if nr > 0 else 0",
+    ]
+    add = lines.append
+
+    def region(k: str) -> None:
+        add(f"        lo, hi, w, o0, o1 = R[{k}, 0], R[{k}, 1], R[{k}, 2], R[{k}, 3], R[{k}, 4]")
+        add("        rows = hi - lo")
+        add("        y0, y1 = x0[lo:], x1[lo:]")
+
+    def views(w: int, indent: str) -> None:
+        add(f"{indent}F0 = P[o0 : o0 + rows * {w + 1}].reshape((rows, {w + 1}))")
+        add(f"{indent}F1 = P[o1 : o1 + rows * {w + 1}].reshape((rows, {w + 1}))")
+
+    add("    for k in range(nr):")
+    region("k")
+    for i, w in enumerate(widths):
+        add(f"        {'if' if i == 0 else 'elif'} w == {w}:")
+        views(w, "            ")
+        for s, ys, _ in blocks:  # the pending sums of rows j..j+w-1
+            add(f"            {_window(s, w)} = " + ", ".join(f"{ys}[{k}]" for k in range(w)))
+        add("            for j in range(rows):")
+        for s, ys, Fs in blocks:
+            add(f"                {ys}[j] = {s}0 * {Fs}[j, 0]")
+        for s, ys, Fs in blocks:
+            new = [f"{s}{k + 1} - {Fs}[j, {k + 1}] * {s}0" for k in range(w - 1)]
+            new.append(f"{ys}[j + {w}] - {Fs}[j, {w}] * {s}0")
+            add(f"                {_window(s, w)} = " + ", ".join(new))
+        for s, ys, _ in blocks:
+            add(f"            {', '.join(f'{ys}[rows + {k}]' for k in range(w))} = {_window(s, w)}")
+    add("    _forward_scaled(A0, x0, m, h)")
+    add("    _forward_scaled(A1, x1, m, n - h)")
+    add("    _backward_scaled(A0, x0, m, h)")
+    add("    _backward_scaled(A1, x1, m, n - h)")
+    add("    for k in range(nr - 1, -1, -1):")
+    region("k")
+    for i, w in enumerate(widths):
+        add(f"        {'if' if i == 0 else 'elif'} w == {w}:")
+        views(w, "            ")
+        for s, ys, _ in blocks:  # the last w solved entries
+            solved = ", ".join(f"{ys}[rows + {k}]" for k in range(w))
+            add(f"            {_window(s, w)} = {solved}")
+        add("            for j in range(rows - 1, -1, -1):")
+        for s, ys, Fs in blocks:
+            terms = "".join(f" - {Fs}[j, {i}] * {s}{i - 1}" for i in range(w, 0, -1))
+            add(f"                {s}new = {ys}[j] * {Fs}[j, 0]{terms}")
+        for s, ys, _ in blocks:
+            add(f"                {ys}[j] = {s}new")
+            shifted = [f"{s}new"] + [f"{s}{k}" for k in range(w - 1)]
+            add(f"                {_window(s, w)} = " + ", ".join(shifted))
+    return "\n".join(lines) + "\n"
+
+
+_REGION_SOLVERS: dict[tuple[int, tuple[int, ...]], object] = {}
+
+
+def region_solver(b: int, widths: tuple[int, ...]):
+    """The compiled region solve (made once per process, ``b`` and ``widths``).
+
+    Parameters
+    ----------
+    b : int
+        Half-bandwidth of the full factor (its tail rows are solved by the plain loops).
+    widths : tuple of int
+        The regions' bandwidths (:func:`regions`' table), each at most
+        :data:`MAX_ROTATED`.
+
+    Returns
+    -------
+    numba.core.ccallback.CFunc
+        ``solve(A_ptr, x_ptr, n, h, P_ptr, R_ptr, regions, size)``: solves ``L L^T y = x``
+        in place for the scaled factor ``A`` of two sides split at ``h``, ``P`` and ``R``
+        its packed regions and their table (:func:`regions`), ``size`` the length of
+        ``P``; call it from compiled code with :func:`address`.
+    """
+    widths = tuple(sorted(set(int(w) for w in widths)))
+    if any(not 1 <= w <= MAX_ROTATED for w in widths):
+        raise ValueError(f"region bandwidths {widths} must be within 1..{MAX_ROTATED}")
+    key = (int(b), widths)
+    if key not in _REGION_SOLVERS:
+        namespace = {
+            "__name__": __name__,
+            "carray": carray,
+            "max": max,
+            "_forward_scaled": _forward_scaled,
+            "_backward_scaled": _backward_scaled,
+        }
+        source = _region_source(b, widths)
+        path = _source_file(source)
+        exec(compile(source, path or f"<band region solve b={b}>", "exec"), namespace)
+        solver = cfunc(_REGION_SIGNATURE, fastmath={"contract"}, cache=path is not None)
+        _REGION_SOLVERS[key] = solver(namespace["solve"])
+    return _REGION_SOLVERS[key]

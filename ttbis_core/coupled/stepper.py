@@ -61,7 +61,7 @@ rows, the vector updates, the output channels and the most loaded sleeper) about
 the vehicle's solve and the wheels' system about 1 us; about 28 us in all (50 us before
 these changes). So the line's
 solve is generated for its half-bandwidth with the entries in flight in registers and the
-two uncoupled sides interleaved (:func:`ttbis_core.coupled.band.split_solver`), ``M``
+two uncoupled sides interleaved (:func:`ttbis_core.coupled.band.region_solver`), ``M``
 and ``C`` are read in pairs in one pass, and so are the rows of the line's two mirror
 sides (:class:`Products`: one list of columns and four independent sums, where a row
 alone is two chains of about five dependent additions, and the four arguments of a
@@ -227,8 +227,11 @@ class Operators(NamedTuple):
     line_scaled : numpy.ndarray
         The line's factor scaled by its pivots (:func:`ttbis_core.coupled.band.scaled_factor`).
     line_solver : numba.core.ccallback.CFunc
-        The line's split solve for its half-bandwidth
-        (:func:`ttbis_core.coupled.band.split_solver`).
+        The line's split solve by regions of their own bandwidth
+        (:func:`ttbis_core.coupled.band.region_solver`).
+    line_packed, line_regions : numpy.ndarray
+        The scaled factor packed in those regions and their table
+        (:func:`ttbis_core.coupled.band.regions`).
     symmetric : bool
         True when the vehicle's ``S0`` is symmetric (positive definite): ``vehicle_factor``
         is then its banded Cholesky factor and the wheels' system is solved by Cholesky.
@@ -264,6 +267,8 @@ class Operators(NamedTuple):
     products: Products
     line_scaled: np.ndarray
     line_solver: object
+    line_packed: np.ndarray
+    line_regions: np.ndarray
     symmetric: bool
     vehicle_pivots: np.ndarray
     vehicle_lower: int
@@ -351,12 +356,16 @@ class FreeLine(NamedTuple):
     scaled : numpy.ndarray
         The scaled factor (:func:`ttbis_core.coupled.band.scaled_factor`) of the line's
         Newmark matrix at ``ratio * dt``.
+    packed : numpy.ndarray
+        That factor packed in the regions of ``Operators.line_regions``
+        (:func:`ttbis_core.coupled.band.pack`).
     """
 
     start: int
     stop: int
     ratio: int
     scaled: np.ndarray
+    packed: np.ndarray
 
 
 #: a paired block whose entries differ from its transpose's by more than this fraction of
@@ -1028,8 +1037,19 @@ def run(
             # z = S0^-1 b, block by block
             # part: line solve
             if line_steps:
-                line_scaled = free.scaled if free_now else ops.line_scaled
-                ops.line_solver(address(line_scaled), address(b), nl, ops.line_split)
+                scaled = free.scaled if free_now else ops.line_scaled
+                packed = free.packed if free_now else ops.line_packed
+                regions = ops.line_regions
+                ops.line_solver(
+                    address(scaled),
+                    address(b),
+                    nl,
+                    ops.line_split,
+                    address(packed),
+                    address(regions),
+                    regions.shape[0],
+                    packed.size,
+                )
             # part: vehicle solve
             _inverse_product(ops.vehicle_inverse, ops.vehicle_reach, b[nl:], vehicle_scratch)
             # the wheels' small system

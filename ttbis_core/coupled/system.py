@@ -893,6 +893,8 @@ class CoupledSystem:
         c_data = np.asarray(self.C[rows, pattern.indices]).ravel()
         indices, indptr = pattern.indices.astype(np.int64), pattern.indptr.astype(np.int64)
         split = band.split_point(line_factor)
+        scaled = band.scaled_factor(line_factor)
+        packed, regions = band.regions(scaled, split)
         ops = Operators(
             line_factor,
             vehicle.factor,
@@ -909,8 +911,10 @@ class CoupledSystem:
             1.0 / line_factor[:, 0],
             split,
             product_layout(m_data, c_data, indices, indptr, nl, split),
-            band.scaled_factor(line_factor),
-            band.split_solver(line_factor.shape[1] - 1),
+            scaled,
+            band.region_solver(line_factor.shape[1] - 1, tuple(regions[:, 2])),
+            packed,
+            regions,
             vehicle.symmetric,
             vehicle.pivots,
             vehicle.lower,
