@@ -28,6 +28,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
 import os
 import subprocess
 import sys
@@ -191,14 +192,25 @@ def breakdown(case, overrides, times=2000):
     return total, seconds
 
 
-def per_step(case, overrides):
-    """CPU seconds per step of the compiled loop (assembly excluded), over 0.1 s."""
-    sc = tt.load_case(case, {**overrides, "duration": 0.1})
-    system = coupled.coupled_system(sc)
-    coupled.integrate(sc, history=False, system=system)
-    start = time.process_time()
-    _, out, _ = coupled.integrate(sc, history=False, system=system)
-    return (time.process_time() - start) / out[4], system.n
+def per_step(case, overrides, repeats=3):
+    """CPU seconds per step of the compiled loop: the difference of a 0.3 s and a 0.1 s run.
+
+    The difference leaves out what a run costs besides its steps (the assembly, the
+    factors, the window); each run is the best of ``repeats``.
+    """
+    cpu, steps = [], []
+    for duration in (0.1, 0.3):
+        sc = tt.load_case(case, {**overrides, "duration": duration})
+        system = coupled.coupled_system(sc)
+        coupled.integrate(sc, history=False, system=system)
+        best = math.inf
+        for _ in range(repeats):
+            start = time.process_time()
+            _, out, _ = coupled.integrate(sc, history=False, system=system)
+            best = min(best, time.process_time() - start)
+        cpu.append(best)
+        steps.append(out[4])
+    return (cpu[1] - cpu[0]) / (steps[1] - steps[0]), system.n
 
 
 def fitted_exponent(sizes, costs):
@@ -262,7 +274,7 @@ def main(argv=None):
         for part, value in parts.items():
             row(f"  {part}", value * 1e6, "us")
         row("  total", total * 1e6, "us")
-    print("cost per step (compiled loop, 0.1 s runs)")
+    print("cost per step (compiled loop: a 0.3 s run less a 0.1 s one, best of 3 each)")
     short = {"track.approach": 30.0}
     growth("cars", "viaduct", short, "vehicle.cars", [1, 2, 4] if args.quick else [1, 2, 4, 8])
     growth("spans", "viaduct", {**short, "vehicle.cars": 1}, "bridge.spans", [1, 3, 5])
