@@ -715,6 +715,21 @@ def regions(A: np.ndarray, h: int) -> tuple[np.ndarray, np.ndarray]:
 def pack(A: np.ndarray, h: int, table: np.ndarray) -> np.ndarray:
     """The scaled factor ``A`` packed in the regions ``table`` of another of its pattern.
 
+    Parameters
+    ----------
+    A : numpy.ndarray
+        Scaled factor (:func:`scaled_factor`), ``(n, b + 1)``: the line's at another step
+        (the free line's, :class:`ttbis_core.coupled.stepper.FreeLine`).
+    h : int
+        First row of the second side.
+    table : numpy.ndarray
+        The regions (:func:`regions`) of a factor of the same pattern.
+
+    Returns
+    -------
+    numpy.ndarray
+        ``A``'s rows in those regions, as :func:`regions` packs them.
+
     Raises
     ------
     ValueError
