@@ -152,7 +152,12 @@ def _kernel_seconds(kernel, args, times, repeats=3):
 
 
 def breakdown(case, overrides, times=2000):
-    """CPU seconds per step of the step's parts, each kernel alone on the case's data."""
+    """CPU seconds per step of the step's parts, each kernel alone on the case's data.
+
+    The total is :func:`per_step`'s (a run's set-up left out); the rest is the total less
+    the kernels timed alone (which run on warm caches, so the rest holds the cache misses
+    they meet inside the step too).
+    """
     sc = tt.load_case(case, {**overrides, "duration": 0.2})
     system = coupled.coupled_system(sc)
     ops, _, wheels = system.operators(sc.dt)
@@ -178,12 +183,7 @@ def breakdown(case, overrides, times=2000):
         ),
     }
     seconds = {name: _kernel_seconds(k, args, times) for name, (k, args) in parts.items()}
-    coupled.integrate(sc, history=False, system=system)
-    total = np.inf
-    for _ in range(3):
-        start = time.process_time()
-        _, out, _ = coupled.integrate(sc, history=False, system=system)
-        total = min(total, (time.process_time() - start) / out[4])
+    total = per_step(case, overrides)[0]  # the step alone, without the run's set-up
     seconds["rest (loads, geometry, Woodbury columns, updates, outputs)"] = total - sum(
         seconds.values()
     )
