@@ -863,8 +863,12 @@ def _record_losses(t, force, in_air, losses, loss_count):
 
 
 @njit(cache=True)
-def _extras(y, wheels, dofs, shape, on, r, beta, k, p0, extras, x_first, out):
-    """Contact forces, rail deflection under each wheel, largest group rows, position."""
+def _extras(y, wheels, dofs, shape, on, r, beta, k, p0, extras, x_first, out, groups):
+    """Contact forces, rail deflection under each wheel, largest group rows, position.
+
+    The groups' rows are the line's: ``groups`` False (a step at which the line holds its
+    state, :class:`FreeLine`) leaves their largest as they were.
+    """
     nc = wheels.x0.size
     for c in range(nc):
         rail = 0.0
@@ -878,7 +882,7 @@ def _extras(y, wheels, dofs, shape, on, r, beta, k, p0, extras, x_first, out):
         out[c] = force
         out[nc + c] = rail + beta[c] * force
     k = 2 * nc
-    for g in range(extras.group_ptr.size - 1):
+    for g in range(extras.group_ptr.size - 1 if groups else 0):
         best = -np.inf
         for row in range(extras.group_ptr[g], extras.group_ptr[g + 1]):
             s = 0.0
@@ -1009,6 +1013,7 @@ def run(
     extra = np.empty(nextra)
     buf = _buffers(nsteps, every, nchan)
     rough = np.zeros((nc, 3))  # column 2: the lateral profile (the lateral force channels)
+    line_steps = True  # whether the line takes a step (not in a free phase's holds)
     for step in range(nsteps + 1):
         t = step * dt
         # part: wheel geometry and contact laws
@@ -1125,8 +1130,9 @@ def run(
             k_now, p_now = zeros, force
         else:
             k_now, p_now = kc, pc
+        x_first = x_first0 + speed * t
         _extras(
-            y, wheels, dofs, shape, on, r, beta, k_now, p_now, extras, x_first0 + speed * t, extra
+            y, wheels, dofs, shape, on, r, beta, k_now, p_now, extras, x_first, extra, line_steps
         )
         if not _record(step, t, X, dX, extra, probes, buf, every, rough):
             return buf, STATUS_NONFINITE, step, int(have.sum())
