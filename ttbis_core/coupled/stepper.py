@@ -52,33 +52,38 @@ At every step each wheel's row ``S0^-1 a_c`` over its window is summed once from
 columns of its element's DOFs (:func:`_influence`); the wheels' system reads its entries
 from those rows and the correction ``S0^-1 U w`` adds them, so neither is a second solve.
 
-Where the microseconds of a step go (the case ``discrete`` with 1 element per sleeper
-spacing, 1,831 DOFs, half-bandwidth 7; CPU time on a shared 2-core machine, each kernel
-alone; ``breakdown()`` of ``benchmarks/bench_discrete.py``): the line's banded solve about
-6.5 us (21 us by the plain loops of :func:`ttbis_core.coupled.band.solve_split`), the
-inertia and damping products about 12 us, the rest (loads, wheel geometry, the wheels'
-rows, the vector updates, the output channels and the most loaded sleeper) about 9 us;
-the vehicle's solve and the wheels' system about 1 us; about 28 us in all (50 us before
-these changes). So the line's
-solve is generated for its half-bandwidth with the entries in flight in registers and the
-two uncoupled sides interleaved (:func:`ttbis_core.coupled.band.region_solver`), ``M``
-and ``C`` are read in pairs in one pass, and so are the rows of the line's two mirror
-sides (:class:`Products`: one list of columns and four independent sums, where a row
-alone is two chains of about five dependent additions, and the four arguments of a
-column side by side, :func:`_pair_up`); in the step, timed by the cycle counter at the
-loop's ``# part:`` markers (``benchmarks/bench_step_parts.py``; before, the same markers
-in the previous loop), best of 3 interleaved runs, the products and the update's loop
-took 13.1 + 4.0 us against 18.0 + 2.5 us before (the case ``discrete``), 41.8 + 13.2 us
-against 60.5 + 8.3 us (the viaduct), and the whole step 35.4 against 38.7 us and 147
-against 174 us; the update's loop writes
-the next step's inertia and damping arguments as two contiguous vectors (it vectorises;
-writing them straight into the pairs' layout instead was 3 us slower), inner loops run
-over array views (no negative-index checks), and the wheels' system is solved by a
-Cholesky on the envelope of its lower triangle (a long train's wheels couple only with
-their neighbours), the line's part of its entries only between wheels of one side, and
-the vehicle's correction on each row's non-zero wheels. The
-products are still the largest part; they read their entries from memory and do not
-vectorise (a dense-diagonal storage of the band, measured, is no faster).
+Where the microseconds of a step go, timed inside the step by the cycle counter at the
+loop's ``# part:`` markers (``benchmarks/bench_step_parts.py``; CPU time on a shared 2-core
+machine). The case ``discrete`` (2,567 DOFs, 8 wheels), about 30 us a step: the inertia and
+damping products 13 us, the line's solve 9 us, the vector update and the pairs' layout
+4 us, the outputs 2 us, the wheels' rows, system and corrections and the wheel geometry
+about 5 us. The viaduct (7,624 DOFs, 64 wheels), about 114 us: products 36, line solve 23,
+update 12, the wheels' rows over their windows 11, the wheels' system 10, outputs 7, the
+vehicle's solve 4, corrections 5, geometry 3 us. What made them so:
+
+* the line's solve is generated with the entries in flight in local variables, the two
+  uncoupled sides interleaved, by regions of rows each packed with its own bandwidth (5
+  on the approaches, 9 on the bridge: :func:`ttbis_core.coupled.band.region_solver`;
+  alone 8.3 against 11.2 us and 23.5 against 31.8 us with one bandwidth, 21 us by the
+  plain loops of :func:`ttbis_core.coupled.band.solve_split`);
+* ``M`` and ``C`` are read together, the rows of the line's two mirror sides in pairs, and
+  only below the diagonal, each entry used for its transpose too (:class:`Products`; the
+  four arguments of a column side by side, :func:`_pair_up`; alone 10.2 against 12.8 us
+  and 28.8 against 37.4 us for the whole rows); they read their entries from memory and
+  do not vectorise (a dense-diagonal storage of the band, ELLPACK rows, 32-bit indices and
+  the products fused into the update were measured, and none is faster);
+* the update writes the next step's inertia and damping arguments as two contiguous
+  vectors (it vectorises; writing them straight into the pairs' layout was 3 us slower);
+* the window of the line's inverse ends where its entries fall below 1e-10 of the
+  diagonal (58 DOFs; 104 at 1e-14, where a column's decay meets its rounding);
+* the vehicle is solved by its inverse's rows, each over its own car
+  (:func:`_inverse_product`), the wheels' system by a Cholesky on the envelope of its
+  lower triangle (a long train's wheels couple only with their neighbours; the line's
+  part of its entries only between wheels of one side), the vehicle's correction on each
+  row's non-zero wheels;
+* the per-wheel work is done in one call for all the wheels (the wheels' rows, the wheels
+  beyond the line: a call per wheel with arrays for arguments costs about 90 ns) and
+  inner loops run over array views (no negative-index checks).
 """
 
 from __future__ import annotations
