@@ -784,7 +784,9 @@ def _wheel_matrix(H, g, wheels, wheel_coupling, dofs, shape, U, first, size, kc,
     for the Hertz law (whose own flexibility the Newton adds). A prescribed force
     (``k_c = 0``) is a row and column of the identity and its ``g_c`` is 0. The lower
     triangle is all the Cholesky of a symmetric vehicle reads; ``full`` for the LU of a
-    non-symmetric one (creep).
+    non-symmetric one (creep). The line's part of a pair is summed only when wheel ``c``'s
+    DOFs fall in wheel ``d``'s window (else it adds exactly 0: a long train's wheels meet
+    only their neighbours' windows).
     """
     nc = g.size
     for c in range(nc):
@@ -794,13 +796,18 @@ def _wheel_matrix(H, g, wheels, wheel_coupling, dofs, shape, U, first, size, kc,
             for d in range(last):
                 H[c, d] = 1.0 if c == d else 0.0
             continue
+        lo, hi = 1 << 62, -1  # c's DOFs with a shape (none: lo > hi)
+        for i in range(4 if size[c] > 0 else 0):
+            if shape[c, i] != 0.0:
+                lo, hi = min(lo, dofs[c, i]), max(hi, dofs[c, i])
         for d in range(last):
             if wheels.k[d] == 0.0:
                 H[c, d] = 0.0
                 continue
             h = wheel_coupling[c, d]
-            if size[c] > 0 and size[d] > 0 and wheels.side[c] == wheels.side[d]:
-                h += _coupling(c, d, dofs, shape, U, first, size)  # the sides: uncoupled
+            meet = size[d] > 0 and hi >= first[d] and lo < first[d] + size[d]
+            if meet and wheels.side[c] == wheels.side[d]:  # the sides: uncoupled
+                h += _coupling(c, d, dofs, shape, U, first, size)
             H[c, d] = h
         H[c, c] += beta[c] if hertz else 1.0 / kc[c]
 
