@@ -178,3 +178,36 @@ def test_the_envelope_cholesky_is_the_full_one_bit_for_bit():
     assert band.spd_solve(A.copy(), got)
     np.testing.assert_array_equal(got, _full_cholesky_solve(A, x))
     np.testing.assert_allclose(got, np.linalg.solve(A, x), rtol=1e-12)
+
+
+def test_the_envelope_of_the_pattern_bounds_the_factor():
+    # a random sparse symmetric positive definite matrix: its dense Cholesky's non-zeros
+    rng = np.random.default_rng(9)
+    n = 60
+    A = sparse.random(n, n, density=0.04, random_state=rng)
+    A = (A + A.T + 2.0 * n * sparse.eye(n)).toarray()
+    L = np.linalg.cholesky(A)
+    reach = band.envelope_reach(sparse.csr_matrix(A))
+    for j in range(n):
+        below = np.flatnonzero(L[j + 1 :, j] != 0.0)
+        assert (below.max() + 1 if below.size else 0) <= reach[j]
+    first = [int(np.flatnonzero(A[i])[0]) for i in range(n)]
+    assert reach[0] == max(i for i in range(n) if first[i] <= 0)  # tight at a row's start
+
+
+def test_the_free_lines_factor_fits_the_regions_of_the_lines():
+    """The line's factor at another step (the free phase's) packs in the same regions."""
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        system = coupled.coupled_system(tt.load_case("discrete", {"duration": 0.01}))
+    ops = system.operators(1e-4)[0]
+    for dt in (5e-4, 1e-2):
+        A = band.scaled_factor(system.line_factor(dt))
+        packed = band.pack(A, ops.line_split, ops.line_regions)
+        assert packed.size == ops.line_packed.size
+        got = np.random.default_rng(1).standard_normal(A.shape[0])
+        expected = got.copy()
+        band.solve(system.line_factor(dt), expected)
+        solver = ops.line_solver
+        _solve(solver, A, got, ops.line_split, packed, ops.line_regions)
+        assert np.max(np.abs(got - expected)) <= 1e-13 * np.max(np.abs(expected))

@@ -665,7 +665,36 @@ _REGION_SIGNATURE = types.void(
 )
 
 
-def regions(A: np.ndarray, h: int) -> tuple[np.ndarray, np.ndarray]:
+def envelope_reach(pattern) -> np.ndarray:
+    """How far below the diagonal each column of a Cholesky factor can reach: its envelope.
+
+    Row ``i``'s first non-zero ``f_i`` bounds the factor's: the fill stays in the envelope,
+    so column ``j`` reaches at most the last row ``i`` with ``f_i <= j``. From the pattern
+    alone, this holds for any values on it (the line's Newmark matrix at any step).
+
+    Parameters
+    ----------
+    pattern : scipy.sparse matrix
+        Square, symmetric pattern (its values are not read).
+
+    Returns
+    -------
+    numpy.ndarray
+        ``reach[j]``, int64: rows below the diagonal (0: none).
+    """
+    P = sparse.csr_matrix(pattern)
+    n = P.shape[0]
+    rows = np.repeat(np.arange(n), np.diff(P.indptr))
+    first = np.arange(n)
+    np.minimum.at(first, rows, P.indices)  # each row's first column (the diagonal at most)
+    last = np.zeros(n, dtype=np.int64)
+    np.maximum.at(last, first, np.arange(n))  # the last row starting at each column
+    return np.maximum.accumulate(last) - np.arange(n)
+
+
+def regions(
+    A: np.ndarray, h: int, reach: np.ndarray | None = None
+) -> tuple[np.ndarray, np.ndarray]:
     """Cut the scaled factor of two mirror sides into regions of their own bandwidth.
 
     Rows ``0..m-1`` of each side (``m = h - b - 1``; the last rows are solved by the
@@ -679,6 +708,10 @@ def regions(A: np.ndarray, h: int) -> tuple[np.ndarray, np.ndarray]:
         Scaled factor (:func:`scaled_factor`), ``(n, b + 1)``.
     h : int
         First row of the second side (:func:`split_point`).
+    reach : numpy.ndarray, optional
+        Each column's reach (:func:`envelope_reach` of the matrix's pattern: then the
+        regions hold the factor of any matrix on that pattern, :func:`pack`); by default
+        the factor's own non-zeros.
 
     Returns
     -------
@@ -695,9 +728,10 @@ def regions(A: np.ndarray, h: int) -> tuple[np.ndarray, np.ndarray]:
     m = h - b1
     if 2 * h != n or m < REGION_ROWS or b1 - 1 > MAX_ROTATED:
         return np.zeros(1), np.zeros((0, 5), dtype=np.int64)
-    nonzero = (A[:, 1:] != 0.0)[:, ::-1]
-    reach = np.where(nonzero.any(axis=1), b1 - 1 - np.argmax(nonzero, axis=1), 0)
-    reach = np.maximum(reach[:h], reach[h:])
+    if reach is None:
+        nonzero = (A[:, 1:] != 0.0)[:, ::-1]
+        reach = np.where(nonzero.any(axis=1), b1 - 1 - np.argmax(nonzero, axis=1), 0)
+    reach = np.minimum(np.maximum(reach[:h], reach[h:]), b1 - 1)
     starts = np.arange(0, m, REGION_ROWS)
     width = np.maximum(np.maximum.reduceat(reach[:m], starts), 1)
     cuts = np.flatnonzero(np.diff(width)) + 1

@@ -894,7 +894,10 @@ class CoupledSystem:
         indices, indptr = pattern.indices.astype(np.int64), pattern.indptr.astype(np.int64)
         split = band.split_point(line_factor)
         scaled = band.scaled_factor(line_factor)
-        packed, regions = band.regions(scaled, split)
+        line = slice(0, nl)
+        pattern = abs(self.K[line, line]) + abs(self.C[line, line]) + abs(self.M[line, line])
+        reach = band.envelope_reach(pattern)  # the free line's factor fits it too
+        packed, regions = band.regions(scaled, split, reach)
         ops = Operators(
             line_factor,
             vehicle.factor,
