@@ -874,16 +874,12 @@ class CoupledSystem:
         for j, c in enumerate(self.contacts):
             for d, v in c.e:
                 E[d - nl, j] += v
-        Z = E.copy()
-        for j in range(Z.shape[1]):
-            col = np.ascontiguousarray(Z[:, j])
-            vehicle.solve(col)
-            Z[:, j] = col
-        inverse = np.eye(self.n - nl)
+        inverse = np.eye(self.n - nl)  # the vehicle's S0^-1, by which the step solves
         for j in range(inverse.shape[1]):
             col = np.ascontiguousarray(inverse[:, j])
             vehicle.solve(col)
             inverse[:, j] = col
+        Z = inverse @ E
         index = _rail_index(self.line, nl, self.rank)
         window = window_size(line_factor, np.flatnonzero(index >= 0))
         pattern = sparse.csr_matrix(abs(self.M) + abs(self.C))
@@ -895,8 +891,8 @@ class CoupledSystem:
         split = band.split_point(line_factor)
         scaled = band.scaled_factor(line_factor)
         line = slice(0, nl)
-        pattern = abs(self.K[line, line]) + abs(self.C[line, line]) + abs(self.M[line, line])
-        reach = band.envelope_reach(pattern)  # the free line's factor fits it too
+        envelope = abs(self.K[line, line]) + abs(self.C[line, line]) + abs(self.M[line, line])
+        reach = band.envelope_reach(envelope)  # the free line's factor fits it too
         packed, regions = band.regions(scaled, split, reach)
         ops = Operators(
             line_factor,
