@@ -775,7 +775,9 @@ def _coupling(c, d, dofs, shape, U, first, size):
 
 
 @njit(cache=True)
-def _wheel_matrix(H, g, wheels, wheel_coupling, dofs, shape, U, first, size, kc, beta, hertz, full):
+def _wheel_matrix(
+    H, g, wheels, wheel_coupling, dofs, shape, U, first, size, W, kc, beta, hertz, full
+):
     """The wheels' matrix ``diag(f) + U^T S0^-1 U``, its lower triangle or in full.
 
     ``H[c, d] = a_c^T S0^-1 a_d``: the vehicle's ``E^T S0_v^-1 E`` (``wheel_coupling``)
@@ -796,10 +798,8 @@ def _wheel_matrix(H, g, wheels, wheel_coupling, dofs, shape, U, first, size, kc,
             for d in range(last):
                 H[c, d] = 1.0 if c == d else 0.0
             continue
-        lo, hi = 1 << 62, -1  # c's DOFs with a shape (none: lo > hi)
-        for i in range(4 if size[c] > 0 else 0):
-            if shape[c, i] != 0.0:
-                lo, hi = min(lo, dofs[c, i]), max(hi, dofs[c, i])
+        # c's DOFs with a shape, from its window (:func:`_influence`; none: lo > hi)
+        lo, hi = (first[c] + W, first[c] + size[c] - W - 1) if size[c] > 0 else (1, 0)
         for d in range(last):
             if wheels.k[d] == 0.0:
                 H[c, d] = 0.0
@@ -1095,6 +1095,7 @@ def run(
                 U,
                 first,
                 size,
+                W,
                 kc,
                 beta,
                 hertz_run,
