@@ -115,7 +115,17 @@ def step_parts(run_parts, names, case, duration, repeats):
         T = np.zeros((2, len(names)), dtype=np.int64)
         store = np.zeros((rail, 2 * mesh.window + 1))
         losses, count = np.full((100, 3), np.nan), np.zeros(1, dtype=np.int64)
-        args = (system.y0, nsteps, nsteps + 1, mesh, wheels, ops, system.profile)
+        args = (
+            system.y0,
+            system.v0,
+            system.a0,
+            nsteps,
+            nsteps + 1,
+            mesh,
+            wheels,
+            ops,
+            system.profile,
+        )
         args += (system.probes, system.extras, system.x_start, len(system.outputs), store)
         wall, tick = time.perf_counter(), _tick()
         free = coupled.free_line(system, ops, mesh, wheels, nsteps, nsteps + 1)

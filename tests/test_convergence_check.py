@@ -3,12 +3,13 @@
 What it must show, on the model's outputs: the observed order of the step's error is the
 integrator's (RK4 4 on the paper's track, Newmark 2 on the discrete track); the built-in
 discrete case at its defaults is converged over its first 0.5 s (as the convergence study of
-``tests/test_discrete_physics.py`` says: 0.26 %), and the coarse sweep settings (2e-4 s, one
+``tests/test_discrete_physics.py`` says: 0.20 %), and the coarse sweep settings (2e-4 s, one
 element per spacing) are not, by the accelerations, while displacements stay within 0.5 %.
 
-Measured (this machine): the case ``discrete`` over 0.5 s, worst 0.26 % (wheelset bounce
-acceleration); at 2e-4 s and 1 element, worst 0.80 % (girder acceleration), displacements
-0.11 %, forces 0.26 %; the paper case over 1 s, observed order 4.00 (median).
+Measured (this machine): the case ``discrete`` over 0.5 s, worst 0.19 % (girder
+acceleration; 0.26 %, a wheelset's, when the train started at rest); at 2e-4 s and 1
+element, worst 0.77 % (girder acceleration), displacements 0.09 %, forces 0.20 %; the paper
+case over 1 s, observed order 4.00 (median).
 """
 
 from __future__ import annotations
@@ -40,7 +41,7 @@ def coarse_check():
 def test_the_discrete_defaults_are_converged(default_check):
     check = default_check
     assert check.converged
-    assert check.table["worst"].iloc[0] < TOLERANCE  # 0.26 %
+    assert check.table["worst"].iloc[0] < TOLERANCE  # 0.19 %
     assert check.table["mesh"].notna().all()  # the mesh was refined too
     assert "position" not in check.table.index
     assert check.summary()[0].startswith("converged at dt = 0.0001 s, 2 element(s)")
@@ -56,9 +57,9 @@ def test_the_coarse_settings_fail_by_the_accelerations_only(coarse_check):
     check = coarse_check
     assert not check.converged
     worst = check.table.iloc[0]
-    assert worst["quantity"] == "acceleration" and worst["worst"] > TOLERANCE  # 0.80 %
+    assert worst["quantity"] == "acceleration" and worst["worst"] > TOLERANCE  # 0.77 %
     quantities = check.by_quantity()
-    assert quantities.loc["displacement", "converged"]  # 0.11 %
+    assert quantities.loc["displacement", "converged"]  # 0.09 %
     assert not quantities.loc["acceleration", "converged"]
     assert check.summary()[0].startswith("NOT converged at dt = 0.0002 s, 1 element(s)")
 

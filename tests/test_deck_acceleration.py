@@ -27,7 +27,7 @@ from ttbis_core.vehicles import SIDES
 
 #: no approach and the rails hinged at the abutments, rigid ground beyond: the girder as the
 #: modal references and the paper's model carry it
-HINGED_AT_ABUTMENTS = {"track.approach": 0.0, "track.rail_ends": "hinged"}
+HINGED_AT_ABUTMENTS = {"track.approach": 0.0, "track.rail_ends": "hinged", "track.start": "rest"}
 #: the finite-element runs here: converged for the girders' acceleration (4 elements per
 #: spacing and dt = 1e-4 s, output every step, change the peaks by < 0.03 %)
 COARSE = {"track.elements_per_spacing": 2, "dt": 2e-4, "output_every": 5}

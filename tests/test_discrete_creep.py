@@ -160,7 +160,9 @@ def test_the_creep_start_is_in_equilibrium_with_a_lateral_profile(tmp_path):
     profile = _profile_file(tmp_path / "lateral.csv", RIGHT, LEFT)
     first, smooth = {}, {}
     for dt in (2e-4, 1e-4):
+        # the static state at rest, the subject here (the default start adds its motion)
         run = {**COARSE, **CREEP, "dt": dt, "speed": BELOW, "duration": 2 * dt}
+        run["track.start"] = "rest"
         frame = _frame({**run, **profile}, x_start=30.0)
         plain = _frame({**run, **_flat(tmp_path)}, x_start=30.0)
         acc = frame.filter(regex=r"\.acc$")

@@ -181,6 +181,7 @@ VERY_STIFF = {
     "bridge.right.EI": 2.07e14,
     "bridge.left.EI": 2.07e14,
     "track.rail.EI": 6.623803e8,
+    "track.start": "rest",  # as the references on rigid rails start
 }
 RIGID_RUN = {**SPECTRUM, "duration": 0.6, "output_every": 1}
 COMPARED = ["car0.sway", "car0.roll", "car0.yaw"]

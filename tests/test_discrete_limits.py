@@ -38,6 +38,7 @@ STIFF = {
     "track.cb": 0.0,
     "track.cf": 0.0,
     "track.approach": 0.0,
+    "track.start": "rest",  # the paper's model starts at rest at the bridge entrance
 }
 
 

@@ -71,7 +71,11 @@ def test_a_single_axle_matches_the_paper_two_girder_model(monkeypatch, model):
     }
     one = LoadTrainVehicle(train="HSLM-A1", model=model)
     discrete = dataclasses.replace(
-        tt.load_case("discrete", {**stiff, "track.approach": 0.0, "track.rail_ends": "hinged"}),
+        tt.load_case(
+            "discrete",
+            # at rest at the bridge entrance, as the paper's model starts
+            {**stiff, "track.approach": 0.0, "track.rail_ends": "hinged", "track.start": "rest"},
+        ),
         vehicle=one,
         contact=None,
     )

@@ -13,17 +13,21 @@ Measured on the case ``discrete`` (irregular rails, the whole 0.95 s run), peak 
 =====================  ================  ================  ================
 elements per spacing    dt = 2e-4 s       dt = 1e-4 s       dt = 2.5e-5 s
 =====================  ================  ================  ================
-1                       128086 (6690)     127936 (6845)     127890 (6895)
-2                       128135 (6700)     127986 (6853)     127941 (6906)
-4                       128103 (6703)     127954 (6854)     127911 (6906)
-8                                         127958 (6853)
+1                       128093 (6688)     127943 (6843)     127897 (6893)
+2                       128142 (6698)     127993 (6851)     127948 (6904)
+4                       128110 (6701)     127961 (6852)     127918 (6904)
+8                                         127965 (6851)
 =====================  ================  ================  ================
+
+(The train starts moving on with its static deflection, ``track.start = "moving"``; from
+rest every peak was 7 N lower and every smallest 0-2 N higher.)
 
 (Before the element's own flexibility was added the same table ran from 125833 N at 1 element
 to 127979 N at 8: the element size showed; now it is below 0.04 % from 1 to 8 elements and the
-step rules the rest.) Worst channel over the first 0.5 s at the default step and mesh: 0.26 %
-(wheelset bounce acceleration) against 2.5e-5 s, 0.09 % against 8 elements (with 1 element:
-0.43 %); at 2e-4 s 0.61 % (girder acceleration), at 5e-4 s with 1 element 5.0 %.
+step rules the rest.) Worst channel over the first 0.5 s at the default step and mesh: 0.19 %
+(girder acceleration; 0.26 %, a wheelset's, from rest) against 2.5e-5 s, 0.09 % against 8
+elements (with 1 element: 0.43 %); at 2e-4 s 0.61 % (girder acceleration), at 5e-4 s with 1
+element 5.0 %.
 """
 
 from __future__ import annotations

@@ -72,7 +72,7 @@ def _plain_newmark(system, dt, nsteps):
     """Average-acceleration Newmark of the whole coupled system, one sparse LU per step."""
     a0, a1, a2 = 4.0 / dt**2, 2.0 / dt, 4.0 / dt
     M, C = system.M, system.C
-    y, v, acc = system.y0.copy(), np.zeros(system.n), np.zeros(system.n)
+    y, v, acc = system.y0.copy(), system.v0.copy(), system.a0.copy()  # the moving start
     vehicle, contact = [y[system.n_line :].copy()], []
 
     def force(t, y):

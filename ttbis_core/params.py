@@ -671,6 +671,14 @@ class Track(Params):
         "slope held)",
         default="track",
     )
+    start: str = choice(
+        ("moving", "rest"),
+        doc="the state at t = 0 (discrete track): moving (the static solution as it moves "
+        "on with the wheels: its velocities, and the accelerations that balance the "
+        "equations of motion) or rest (the static solution at rest, as the paper's model "
+        "starts)",
+        default="moving",
+    )
     rail_kGA: float = quantity(
         "N",
         "nonnegative",

@@ -175,7 +175,7 @@ def passage(
     hertz_G: float | None = None,
     rail_height: Callable[[float], float] | None = None,
 ) -> dict[str, np.ndarray]:
-    """The car's passage over the line from the static state, by a dense-free Newmark.
+    """The car's passage over the line from the moving static state, by a dense-free Newmark.
 
     Each step solves the whole system by Newton (one iteration for the linear contact).
 
@@ -258,10 +258,21 @@ def passage(
     on_rigid = sparse.csc_matrix((np.ones(8), (6 + np.arange(8) // 2, np.arange(8))), (10, 8))
     rigid = np.linalg.solve(Kv + k_contact * 2 * np.diag([0] * 6 + [1] * 4), wv)
     rigid = newton(sparse.csc_matrix(Kv), wv, on_rigid, np.zeros(8), np.zeros(8), rigid)
+
+    def static(t):
+        A, beta, r = contacts(t)
+        y = splinalg.spsolve((K0 + k_contact * A @ A.T).tocsc(), f)
+        return newton(K0, f, A, beta, r, y)
+
+    # the train starts at speed: the static state moves on with the wheels (its velocity
+    # by a central difference of the static states over 1e-5 of an element each way), and
+    # the accelerations balance the equations of motion at t = 0
+    y = static(0.0)
+    tau = 1e-5 * np.min(np.diff(line.x_nodes)) / speed
+    v = (static(tau) - static(-tau)) / (2 * tau)
     A, beta, r = contacts(0.0)
-    y = splinalg.spsolve((K0 + k_contact * A @ A.T).tocsc(), f)
-    y = newton(K0, f, A, beta, r, y)
-    v, a = np.zeros(n), np.zeros(n)
+    residual = f - K0 @ y - A @ forces(A, beta, r, y)[0] - C @ v
+    a = splinalg.splu(M).solve(residual)
     S = (4 / dt**2) * M + (2 / dt) * C + K0
     out = {"time": [], "car.bounce": [], "bridge.mid": [], "contact.1": []}
     for step in range(steps + 1):

@@ -260,6 +260,8 @@ def integrate(
     free = free_line(system, ops, mesh, wheels, nsteps, every, free_ratio)
     out = stepper.run(
         system.y0,
+        system.v0,
+        system.a0,
         nsteps,
         every,
         mesh,

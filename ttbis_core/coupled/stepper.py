@@ -69,9 +69,11 @@ vehicle's solve 4, corrections 5, geometry 3 us. What made them so:
 * ``M`` and ``C`` are read together, the rows of the line's two mirror sides in pairs, and
   only below the diagonal, each entry used for its transpose too (:class:`Products`; the
   four arguments of a column side by side, :func:`_pair_up`; alone 10.2 against 12.8 us
-  and 28.8 against 37.4 us for the whole rows); they read their entries from memory and
-  do not vectorise (a dense-diagonal storage of the band, ELLPACK rows, 32-bit indices and
-  the products fused into the update were measured, and none is faster);
+  and 28.8 against 37.4 us for the whole rows), their columns and row pointers unsigned
+  (an unsigned index needs no check for a negative one: 7.4 against 10.4 us alone, the
+  same sums); they read their entries from memory and do not vectorise (a dense-diagonal
+  storage of the band, ELLPACK rows, 32-bit indices and the products fused into the
+  update were measured, and none is faster);
 * the update writes the next step's inertia and damping arguments as two contiguous
   vectors (it vectorises; writing them straight into the pairs' layout was 3 us slower);
 * the window of the line's inverse ends where its entries fall below 1e-10 of the
@@ -287,9 +289,10 @@ class Extras(NamedTuple):
     Attributes
     ----------
     group_ptr : numpy.ndarray
-        Rows of each group (int64, groups + 1).
+        Rows of each group (groups + 1).
     row_ptr, row_idx, row_coef : numpy.ndarray
-        The rows over the line DOFs, compressed.
+        The rows over the line DOFs, compressed. The pointers and indices are uint64
+        (as :class:`Products`': no check for a negative index).
     """
 
     group_ptr: np.ndarray
@@ -321,11 +324,13 @@ class Products(NamedTuple):
         ``(nnz, 4)``: ``M`` and ``C`` of row ``i``, then of row ``i + h``, along the
         pattern of rows ``0..h-1`` below the diagonal.
     pair_indices, pair_indptr : numpy.ndarray
-        That pattern (columns below the row; int64).
+        That pattern (the columns below the row) and its row pointers, uint64: an
+        unsigned index needs no check for a negative one (the products 7.4 against
+        10.4 us alone for the case ``discrete``).
     rest_data : numpy.ndarray
         ``(nnz, 2)``: ``M`` and ``C`` of rows ``2 h..n-1``.
     rest_indices, rest_indptr : numpy.ndarray
-        Their pattern, rows counted from ``2 h`` (int64).
+        Their pattern, rows counted from ``2 h`` (columns uint64, row pointers int64).
     """
 
     pairs: int
@@ -438,10 +443,10 @@ def product_layout(m_data, c_data, indices, indptr, n_line, split):
         h,
         pair_diagonal,
         pair_data,
-        np.ascontiguousarray(indices[lower], dtype=np.int64),
-        np.searchsorted(lower, indptr[: h + 1]).astype(np.int64),
+        np.ascontiguousarray(indices[lower], dtype=np.uint64),
+        np.searchsorted(lower, indptr[: h + 1]).astype(np.uint64),
         np.ascontiguousarray(np.stack([m_data[rest], c_data[rest]], axis=1)),
-        np.ascontiguousarray(indices[rest], dtype=np.int64),
+        np.ascontiguousarray(indices[rest], dtype=np.uint64),
         np.ascontiguousarray(indptr[2 * h :] - indptr[2 * h], dtype=np.int64),
     )
 
@@ -457,6 +462,7 @@ def _inertia_damping_add(out, f, products, xy, x, y, skip):
     the paired rows are all the line's).
     """
     h = products.pairs
+    uh = np.uint64(h)  # unsigned: the columns read need no check for a negative index
     paired = h if skip == 0 else 0  # the rows the loops below sum
     diagonal, data = products.pair_diagonal, products.pair_data
     indices, indptr = products.pair_indices, products.pair_indptr
@@ -472,7 +478,7 @@ def _inertia_damping_add(out, f, products, xy, x, y, skip):
             s0 += m0 * xy[j, 0] + c0 * xy[j, 1]
             s1 += m1 * xy[j, 2] + c1 * xy[j, 3]
             out[j] += m0 * x0 + c0 * y0  # the entry's transpose, in row j
-            out[j + h] += m1 * x1 + c1 * y1
+            out[j + uh] += m1 * x1 + c1 * y1
         out[i] += s0
         out[i + h] += s1
     data, indices, indptr = products.rest_data, products.rest_indices, products.rest_indptr
@@ -894,11 +900,12 @@ def _extras(y, wheels, dofs, shape, on, r, beta, k, p0, extras, x_first, out, gr
         out[c] = force
         out[nc + c] = rail + beta[c] * force
     k = 2 * nc
+    one = np.uint64(1)  # the rows are unsigned (:class:`Extras`)
     for g in range(extras.group_ptr.size - 1 if groups else 0):
         best = -np.inf
         for row in range(extras.group_ptr[g], extras.group_ptr[g + 1]):
             s = 0.0
-            for p in range(extras.row_ptr[row], extras.row_ptr[row + 1]):
+            for p in range(extras.row_ptr[row], extras.row_ptr[row + one]):
                 s += extras.row_coef[p] * y[extras.row_idx[p]]
             best = max(best, s)
         out[k + g] = best
@@ -908,6 +915,8 @@ def _extras(y, wheels, dofs, shape, on, r, beta, k, p0, extras, x_first, out, gr
 @njit(cache=True)
 def run(
     y0,
+    v0,
+    acc0,
     nsteps,
     every,
     mesh,
@@ -923,12 +932,16 @@ def run(
     loss_count,
     free,
 ):
-    """Integrate the coupled system from the static state ``y0`` (at rest) for ``nsteps``.
+    """Integrate the coupled system from the state ``y0, v0, acc0`` for ``nsteps``.
 
     Parameters
     ----------
     y0 : numpy.ndarray
         Static displacements at ``t = 0`` (line then vehicle DOFs).
+    v0, acc0 : numpy.ndarray
+        Velocities and accelerations at ``t = 0`` (those of the static solution moving
+        with the wheels: :attr:`ttbis_core.coupled.CoupledSystem.v0`); ``acc0`` must
+        satisfy the equations of motion at ``t = 0``.
     nsteps : int
         Number of steps; steps ``0..nsteps`` are recorded.
     every : int
@@ -988,10 +1001,12 @@ def run(
     dX = np.zeros(2 * n)
     y, v, acc = X[:n], X[n:], dX[n:]
     y[:] = y0
+    v[:] = v0
+    acc[:] = acc0
     b = np.empty(n)
-    # the inertia and damping arguments of the next step (at rest: v = a = 0)
-    inertia = a0 * y
-    damping = a1 * y
+    # the inertia and damping arguments of the next step
+    inertia = a0 * y + a2 * v + acc
+    damping = a1 * y + v
     xy = np.empty((ops.products.pairs, 4))
     _pair_up(inertia, damping, xy)
     scratch = np.empty(nl)

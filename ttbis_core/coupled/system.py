@@ -86,6 +86,12 @@ SYMMETRY_TOLERANCE = 1e-12
 #: a real part of the vehicle's eigenvalues below this fraction of their largest modulus is
 #: rounding (a rigid-body mode), as in the paper model's check
 GROWTH_TOLERANCE = 1e-9
+#: the wheels are moved this fraction of the shortest rail element each way for the static
+#: solution's velocity at t = 0 (central differences of the stiffness and the load, whose
+#: entries are polynomials of the positions: no solve cancels). A wheel on a node, where
+#: the shapes change element, makes the error first order: measured, the velocities within
+#: 4e-7 and the accelerations within 2e-6 of their largest of those at 1e-7 and 1e-8
+START_SHIFT = 1e-6
 #: points (in xi) at which the rails' shape functions are sampled, and a check point
 _XI = np.array([0.0625, 0.375, 0.625, 0.9375])
 _XI_CHECK = 0.5
@@ -372,6 +378,9 @@ class CoupledSystem:
         The first axle's position at ``t = 0`` (m).
     y0 : numpy.ndarray
         The static displacements at ``t = 0``.
+    v0, a0 : numpy.ndarray
+        The velocities and accelerations at ``t = 0``: the static solution moving with
+        the wheels (:meth:`_moving_start`), from which the run starts.
     outputs : tuple of Channel
         Declaration of every output channel, in the order of the frame's columns.
     channels : list of str
@@ -415,7 +424,8 @@ class CoupledSystem:
         self.beyond = beyond_tables(self.line)
         self._beyond_mesh = None
         tick = self._lap("rail shapes", tick)
-        self.y0 = self._statics()
+        self.y0, factor, load = self._statics()
+        self.v0, self.a0 = self._moving_start(factor, load)
         tick = self._lap("statics", tick)
         self._probes()
         self._lap("outputs", tick)
@@ -668,10 +678,15 @@ class CoupledSystem:
         numpy.ndarray
             Length :attr:`n`.
         """
+        return self._contact_terms(t)[1]
+
+    def _contact_terms(self, t: float) -> tuple[sparse.csr_matrix, np.ndarray]:
+        """The wheels' part of the stiffness, ``sum_c k_c a_c a_c^T``, and the load at ``t``."""
         A = self.contact_vectors(t)
         k, p0 = self.contact_laws(t)
         lateral = self.lateral_loads @ self.lateral_roughness(t)
-        return self.f0 - A @ (p0 - k * self.roughness(t)) + lateral
+        load = self.f0 - A @ (p0 - k * self.roughness(t)) + lateral
+        return sparse.csr_matrix(A @ sparse.diags(k) @ A.T), load
 
     def stiffness(self, t: float) -> sparse.csr_matrix:
         """``K + sum_c k_c a_c a_c^T`` with the wheels where they are at ``t``.
@@ -688,12 +703,10 @@ class CoupledSystem:
         scipy.sparse.csr_matrix
             ``n x n``; symmetric but with the creep forces (:attr:`symmetric`).
         """
-        A = self.contact_vectors(t)
-        k = sparse.diags(self.contact_laws(t)[0])
-        return sparse.csr_matrix(self.K + A @ k @ A.T)
+        return sparse.csr_matrix(self.K + self._contact_terms(t)[0])
 
     def _statics(self):
-        """The coupled static solution under gravity at ``t = 0``."""
+        """The coupled static solution under gravity at ``t = 0``, its factor and load."""
         sc = self.scenario
         has_profile = sc.irregularity is not None and sc.irregularity.enabled
         if has_profile:
@@ -712,10 +725,64 @@ class CoupledSystem:
         else:
             empty = np.zeros((2, 2))
             self.profile = Profile(False, 0.0, 1.0, empty, empty, False, empty, empty)
-        y = splinalg.splu(self.stiffness(0.0).tocsc()).solve(self.load(0.0))
+        return self._static_at(0.0)
+
+    def static_solution(self, t: float) -> np.ndarray:
+        """The coupled static solution with the wheels where they are at ``t``.
+
+        Parameters
+        ----------
+        t : float
+            Time (s): the wheels at ``x0 + v t``, the irregularity under them.
+
+        Returns
+        -------
+        numpy.ndarray
+            The displacements (length :attr:`n`).
+
+        Raises
+        ------
+        ParameterError
+            When it is not finite.
+        """
+        return self._static_at(t)[0]
+
+    def _static_at(self, t):
+        """The static solution at ``t``, the stiffness's factor and the load."""
+        wheels, load = self._contact_terms(t)
+        lu = splinalg.splu(sparse.csc_matrix(self.K + wheels))
+        y = lu.solve(load)
         if not np.all(np.isfinite(y)):
             raise ParameterError("the static solution of the train on the line is not finite")
-        return y
+        return y, lu, load
+
+    def _moving_start(self, factor, load) -> tuple[np.ndarray, np.ndarray]:
+        """The velocities and accelerations at ``t = 0``: the static solution moving on.
+
+        The train starts at speed, so the static deflection under it travels with the
+        wheels (``track.start = "moving"``, the default): every DOF starts with the
+        velocity of the static solution as the wheels move on, ``d y_s / dt = K^-1 (f' -
+        K' y_s)`` (``K'`` and ``f'`` central differences over :data:`START_SHIFT` of the
+        shortest element each way), and the accelerations that then satisfy the equations
+        of motion, ``M a = f - K y - C v`` at ``t = 0``. Started at rest instead
+        (``"rest"``: zeros), the rail under each wheel has its static deflection but not
+        the velocity of that moving shape: a kick at ``t = 0`` that rings the wheels on
+        the track at high frequency. ``factor`` and ``load`` are the static solution's.
+        """
+        if self.scenario.track.start == "rest":
+            return np.zeros(self.n), np.zeros(self.n)
+        speed = self.scenario.speed
+        tau = START_SHIFT * float(np.diff(self.mesh_x).min()) / speed
+        # K(t) y(t) = f(t): y' = K^-1 (f' - K' y), the matrix and the load differenced
+        # (their entries are polynomials of the wheels' positions: no solve cancels)
+        (ahead, f_ahead), (behind, f_behind) = self._contact_terms(tau), self._contact_terms(-tau)
+        dK, df = (ahead - behind) / (2.0 * tau), (f_ahead - f_behind) / (2.0 * tau)
+        v = factor.solve(df - dK @ self.y0)
+        residual = load - self.stiffness(0.0) @ self.y0 - self.C @ v
+        a = splinalg.splu(sparse.csc_matrix(self.M)).solve(residual)
+        if not (np.all(np.isfinite(v)) and np.all(np.isfinite(a))):
+            raise ParameterError("the moving static state at t = 0 is not finite")
+        return v, a
 
     # ------------------------------------------------------------------ outputs
     def _probes(self):
@@ -827,10 +894,10 @@ class CoupledSystem:
                     "force",
                 )
             )
-        ptr = np.cumsum([0] + [len(r) for r in rows]).astype(np.int64)
-        idx = np.array([k for r in rows for k, _ in r], dtype=np.int64)
+        ptr = np.cumsum([0] + [len(r) for r in rows]).astype(np.uint64)
+        idx = np.array([k for r in rows for k, _ in r], dtype=np.uint64)
         coef = np.array([v for r in rows for _, v in r], dtype=float)
-        return Extras(np.array(group_ptr, dtype=np.int64), ptr, idx, coef), outputs
+        return Extras(np.array(group_ptr, dtype=np.uint64), ptr, idx, coef), outputs
 
     # ------------------------------------------------------------------ integrator inputs
     def line_factor(self, dt: float, S=None) -> np.ndarray:
