@@ -10,8 +10,9 @@
 # same car, bridge, layers and irregularity; rails as finite elements on a pad at every
 # sleeper, implicit Newmark at 1e-4 s, 2 elements per sleeper spacing with each element's
 # own deflection under a wheel: every channel within 0.5 % of its converged value). The
-# train starts 5 m before the bridge in static equilibrium on the flexible track; the
-# paper's starts at the bridge entrance.
+# train starts 5 m before the bridge in static equilibrium on the flexible track, moving on
+# with its static deflection (`track.start = "moving"`); the paper's starts at rest at the
+# bridge entrance.
 
 # %%
 # %matplotlib inline
