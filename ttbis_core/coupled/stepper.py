@@ -54,12 +54,12 @@ from those rows and the correction ``S0^-1 U w`` adds them, so neither is a seco
 
 Where the microseconds of a step go, timed inside the step by the cycle counter at the
 loop's ``# part:`` markers (``benchmarks/bench_step_parts.py``; CPU time on a shared 2-core
-machine). The case ``discrete`` (2,567 DOFs, 8 wheels), about 30 us a step: the inertia and
-damping products 13 us, the line's solve 9 us, the vector update and the pairs' layout
-4 us, the outputs 2 us, the wheels' rows, system and corrections and the wheel geometry
-about 5 us. The viaduct (7,624 DOFs, 64 wheels), about 114 us: products 36, line solve 23,
-update 12, the wheels' rows over their windows 11, the wheels' system 10, outputs 7, the
-vehicle's solve 4, corrections 5, geometry 3 us. What made them so:
+machine). The case ``discrete`` (2,567 DOFs, 8 wheels), about 25.5 us a step: the inertia
+and damping products 8.4 us, the line's solve 7.8 us, the vector update and the pairs'
+layout 3.5 us, the outputs 1.3 us, the wheels' rows, system and corrections and the wheel
+geometry about 4.5 us. The viaduct (7,624 DOFs, 64 wheels), about 102 us: products 28,
+line solve 23, update 12, the wheels' rows over their windows 10, the wheels' system 8,
+outputs 5, the vehicle's solve 4, corrections 5, geometry 4 us. What made them so:
 
 * the line's solve is generated with the entries in flight in local variables, the two
   uncoupled sides interleaved, by regions of rows each packed with its own bandwidth (5
