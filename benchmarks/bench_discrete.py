@@ -9,7 +9,7 @@ the CPU time is the steadier of the two):
   condensed track beyond its end, :mod:`ttbis_core.line.continuation`), at the default step
   and mesh (1e-4 s, 2 elements per sleeper spacing: every channel within 0.38 % of its peak
   of a run at a quarter of the step) and at a coarse one (2e-4 s, 1 element: displacements
-  and forces within 0.26 %, accelerations 0.80 %, not converged);
+  within 0.09 % and forces 0.20 %, accelerations 0.77 %, not converged);
 * the viaduct: 8 cars over 5 spans of 25 m with 100 m of track on each side, a 10 s passage,
   at the coarse step and mesh and at the default (``--quick``: 1 s of each); after 5.34 s
   every wheel is far beyond the line, which then vibrates freely at five times the step

@@ -478,7 +478,11 @@ def discrete_accuracy_step(scenario: Scenario) -> float:
 
     Newmark is stable at any step, so nothing stops a coarse one; this bound is the
     measured one: ``min(1e-4 s, spacing / (72 v))`` (no more than the study's step, and at
-    least its 72 steps per sleeper passing at higher speeds).
+    least its 72 steps per sleeper passing at higher speeds). It does not see the track's
+    stiffness: measured on the case ``discrete`` (README), it holds for pads from 3e7 to
+    1e10 N/m, ballast and subgrade 5 times stiffer, 55.6 to 100 m/s, with the train
+    starting moving on with its static deflection (``track.start = "moving"``); started at
+    rest, the start's kick broke it near pads of 1.2e9 N/m (0.60 %).
 
     Parameters
     ----------
