@@ -123,6 +123,30 @@ check = convergence.check_convergence(
 print("\n".join(check.summary()))
 
 # %% [markdown]
+# ## The start: at rest, or moving on with the wheels
+#
+# The train starts in static equilibrium, but at speed: the static deflection under each
+# wheel moves on with it. Started at rest (`track.start = "rest"`, as the paper's model
+# starts), the rail has that deflection but not its velocity: a kick that rings the wheels
+# on the track. The default start gives every DOF the velocity of the moving static
+# solution. The first 20 ms with stiff pads (1.2e9 N/m), wheelset bounce acceleration
+# (m/s^2) and wheel loads (kN):
+
+# %%
+starts = discrete_study.start_runs({"track.kp": 1.2e9})
+discrete_study.start_table(starts).round(2)
+
+# %%
+discrete_plot.histories_plot(starts, ["wheelset0.4.bounce.acc", "contact0.4.right"])
+
+# %% [markdown]
+# **Reading.** The moving start halves the wheels' accelerations at the start. The kick was
+# high-frequency content, and it was where the step's error peaked: with these pads the
+# start at rest leaves the wheelsets' accelerations 0.60 % off at the default step (not
+# converged), the moving start 0.10 % (`tests/test_moving_start.py`). On the bridge, far
+# from the start, the two agree (peak contact force 127 993 against 127 986 N).
+
+# %% [markdown]
 # ## What we learned
 #
 # * For the car body and the girders the paper's track model is adequate: local track
@@ -143,5 +167,7 @@ print("\n".join(check.summary()))
 #   beyond it meets an artificial step (loads from -143 to 280 kN in the stored history),
 #   which the condensed track beyond the line removes (10 to 135 kN); the 1.6 s passage is
 #   then converged to 0.4 % of every channel's peak at the default step and mesh.
+# * The train must start moving with its static deflection: from rest its wheels are kicked
+#   at t = 0, and with stiff pads that kick alone made the default step look unconverged.
 # * The ballast force under the most loaded sleeper (42 kN at 300 km/h, 57 kN at 360 km/h) is
 #   a result of its own, which the paper's smeared layers cannot give.

@@ -55,3 +55,13 @@ def test_the_line_ends_table_compares_the_rail_end_variants():
     assert table.loc["track", "after_min"] > 0.0  # 10 kN
     assert table.loc["track", "after_max"] < 1.1 * table.loc["track", "on_line_max"]
     assert (table.loc[["hinged", "clamped"], "after_min"] < 0.0).all()  # -143 / -78 kN
+
+
+def test_the_start_table_compares_the_starts():
+    """Measured (first 20 ms, default pads): 2.09 against 4.68 m/s^2, loads 65.6-69.3 kN
+    against 63.8-71.5 kN."""
+    table = discrete_study.start_table(discrete_study.start_runs())
+    assert list(table.index) == ["moving", "rest"]
+    moving, rest = table.loc["moving"], table.loc["rest"]
+    assert moving["wheelset_acc_max"] < 0.6 * rest["wheelset_acc_max"]
+    assert rest["load_min"] < moving["load_min"] < moving["load_max"] < rest["load_max"]

@@ -371,3 +371,60 @@ def line_ends_table(
     table = pd.DataFrame.from_dict(rows, orient="index")
     table.index.name = "rail_ends"
     return table
+
+
+#: the train's starts :func:`start_runs` compares (``track.start``), the default first
+STARTS = ("moving", "rest")
+#: the first part of a run that :func:`start_table` reads as the start (s)
+START_WINDOW = 0.02
+
+
+def start_runs(
+    overrides: Mapping[str, object] | None = None, duration: float = 0.05
+) -> dict[str, Result]:
+    """The first moments of the case ``discrete`` from each start, every step stored.
+
+    Parameters
+    ----------
+    overrides : mapping, optional
+        Applied to the case ``discrete``.
+    duration : float
+        Run time (s).
+
+    Returns
+    -------
+    dict
+        ``{start: Result}`` for ``track.start`` ``"moving"`` (the default: the static
+        solution moving on with the wheels) and ``"rest"`` (at rest, as the paper's model).
+    """
+    sc = load_case("discrete", {**dict(overrides or {}), "duration": duration, "output_every": 1})
+    return {start: _quiet(with_overrides(sc, {"track.start": start})) for start in STARTS}
+
+
+def start_table(runs: Mapping[str, Result], window: float = START_WINDOW) -> pd.DataFrame:
+    """What the start does to the wheels over its first ``window`` seconds.
+
+    Parameters
+    ----------
+    runs : mapping
+        ``{start: Result}``, as :func:`start_runs` returns.
+    window : float
+        The first part of each run read (s).
+
+    Returns
+    -------
+    pandas.DataFrame
+        Index the starts; columns ``wheelset_acc_max`` (m/s^2, the largest wheelset bounce
+        acceleration), ``load_min`` and ``load_max`` (kN, the wheel loads).
+    """
+    rows = {}
+    for start, result in runs.items():
+        first = result.frame[result.frame.index < window]
+        rows[start] = {
+            "wheelset_acc_max": first.filter(regex=r"^wheelset.*\.bounce\.acc$").abs().max().max(),
+            "load_min": first.filter(regex=WHEEL_LOADS).min().min() / 1e3,
+            "load_max": first.filter(regex=WHEEL_LOADS).max().max() / 1e3,
+        }
+    table = pd.DataFrame.from_dict(rows, orient="index")
+    table.index.name = "start"
+    return table
