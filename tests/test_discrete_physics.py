@@ -20,7 +20,7 @@ elements per spacing    dt = 2e-4 s       dt = 1e-4 s       dt = 2.5e-5 s
 =====================  ================  ================  ================
 
 (The train starts moving on with its static deflection, ``track.start = "moving"``; from
-rest every peak was 7 N lower and every smallest 0-2 N higher.)
+rest every peak was 7 N lower and every smallest 2 N higher.)
 
 (Before the element's own flexibility was added the same table ran from 125833 N at 1 element
 to 127979 N at 8: the element size showed; now it is below 0.04 % from 1 to 8 elements and the

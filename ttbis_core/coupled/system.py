@@ -727,26 +727,6 @@ class CoupledSystem:
             self.profile = Profile(False, 0.0, 1.0, empty, empty, False, empty, empty)
         return self._static_at(0.0)
 
-    def static_solution(self, t: float) -> np.ndarray:
-        """The coupled static solution with the wheels where they are at ``t``.
-
-        Parameters
-        ----------
-        t : float
-            Time (s): the wheels at ``x0 + v t``, the irregularity under them.
-
-        Returns
-        -------
-        numpy.ndarray
-            The displacements (length :attr:`n`).
-
-        Raises
-        ------
-        ParameterError
-            When it is not finite.
-        """
-        return self._static_at(t)[0]
-
     def _static_at(self, t):
         """The static solution at ``t``, the stiffness's factor and the load."""
         wheels, load = self._contact_terms(t)
