@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import functools
 import math
+import re
 import sys
 import time
 import warnings
@@ -409,6 +410,93 @@ DISCRETE_IMPACT_STEP = 5e-5  # s
 #: ratio 0.089). Below this ratio they would be within 0.5 % (extrapolated as ratio^0.7
 #: from the finest mesh measured, not measured itself)
 TIMOSHENKO_SHEAR_RATIO = 0.0125
+
+
+#: the vehicle's lateral modes on the laterally rigid rails may be undamped (the case
+#: discrete's wheelset yaw at 42.6 Hz: no primary longitudinal damping, spring contacts)
+#: and ring through the whole run, while Newmark's period error, ``(omega dt)^2 / 12``,
+#: drifts their phase by ``omega T (omega dt)^2 / 12`` over a ringing time ``T``. Measured
+#: against dt / 4 (``converge``), the wheelsets' yaw accelerations were off by about 15 %
+#: of their peak per radian of drift on the case discrete (0.20 % at 0.015 rad: 0.95 s at
+#: 1e-4 s; 0.38 % at 0.026 rad: 1.6 s; 0.85 % at 0.057 rad: 1.6 s at 1.5e-4 s; 0.81 % at
+#: 0.060 rad: 0.95 s at 2e-4 s) and 5 % per radian over the 8-car viaduct's 10 s (0.80 %
+#: at 0.16 rad). Above this drift the run says it is not converged (0.5 % / 15 % per rad)
+PHASE_DRIFT_LIMIT = 0.033  # rad
+#: a vehicle mode is lateral when its sway and yaw DOFs hold this share of its shape
+LATERAL_SHARE = 0.5
+
+
+def lateral_phase_drift(system, dt: float, duration: float) -> tuple[float, float, float]:
+    """Newmark's largest phase drift over a run of the vehicle's lateral modes.
+
+    The rails are laterally rigid, so the lateral modes are those of the vehicle on rigid
+    rails (the eigenvalues of :meth:`ttbis_core.model.System.state_matrix` at ``t = 0``,
+    as :attr:`ttbis_core.coupled.CoupledSystem.growth_rate`, car by car: on rigid rails
+    the cars are uncoupled); a mode is lateral when its sway and yaw DOFs hold
+    :data:`LATERAL_SHARE` of its shape. Each rings for ``T =
+    min(duration, 1 / (zeta omega))`` and drifts by ``omega T (omega dt)^2 / 12``
+    (:data:`PHASE_DRIFT_LIMIT`).
+
+    Parameters
+    ----------
+    system : ttbis_core.coupled.CoupledSystem
+        The assembled discrete-track system.
+    dt : float
+        Time step (s).
+    duration : float
+        Run time (s).
+
+    Returns
+    -------
+    tuple of float
+        ``(drift, frequency, zeta)``: the largest drift (rad), its mode's frequency (Hz)
+        and damping ratio; ``(0, 0, 0)`` without lateral modes.
+    """
+    vehicle = system.vehicle
+    A = vehicle.state_matrix(0.0)
+    n = A.shape[0] // 2
+    names = vehicle.names
+    cars = {}  # on rigid rails the cars are uncoupled, and uncoupled from the structure
+    for i in range(vehicle.n_structure, n):
+        car = re.match(r"[a-z]+(\d+)", names[i])
+        cars.setdefault(car.group(1) if car else "", []).append(i)
+    omega, zeta = [], []
+    for dofs in cars.values():
+        rows = np.r_[dofs, n + np.asarray(dofs)]
+        lam, shapes = np.linalg.eig(A[np.ix_(rows, rows)])
+        lateral = np.array([names[i].endswith((".sway", ".yaw")) for i in dofs])
+        energy = np.abs(shapes[: len(dofs)]) ** 2
+        share = energy[lateral].sum(axis=0) / np.maximum(energy.sum(axis=0), 1e-300)
+        keep = (lam.imag > 0) & (share >= LATERAL_SHARE)
+        omega.append(np.abs(lam[keep]))
+        zeta.append(np.clip(-lam[keep].real / np.abs(lam[keep]), 0.0, None))
+    omega, zeta = np.concatenate(omega or [np.zeros(0)]), np.concatenate(zeta or [np.zeros(0)])
+    if omega.size == 0:
+        return 0.0, 0.0, 0.0
+    ring = np.minimum(duration, 1.0 / np.maximum(zeta * omega, 1e-300))
+    drift = omega * ring * (omega * dt) ** 2 / 12.0
+    k = int(np.argmax(drift))
+    return float(drift[k]), float(omega[k] / (2 * np.pi)), float(zeta[k])
+
+
+def _check_lateral_drift(system, scenario, info):
+    """Warn when an undamped lateral mode drifts in phase beyond the converged measure."""
+    drift, frequency, zeta = lateral_phase_drift(system, scenario.dt, scenario.duration)
+    info["lateral_phase_drift"] = drift
+    if drift <= PHASE_DRIFT_LIMIT:
+        return
+    info["converged"] = False
+    needed = scenario.dt * math.sqrt(PHASE_DRIFT_LIMIT / drift)
+    warnings.warn(
+        f"the vehicle's lateral mode at {frequency:.3g} Hz (damping ratio {zeta:.2g}) rings "
+        f"through the run, and Newmark's period error drifts its phase by {drift:.2g} rad "
+        f"(at most {PHASE_DRIFT_LIMIT:g} rad for converged channels; measured, about 5-15 % "
+        "of the lateral accelerations' peaks per radian): the wheelsets' lateral "
+        f"accelerations and forces may be off by more than 0.5 %; use dt <= {needed:.2g} s "
+        "or a shorter run (info['lateral_phase_drift'])",
+        AccuracyWarning,
+        stacklevel=3,
+    )
 
 
 def timoshenko_shear_ratio(system) -> float:
@@ -817,6 +905,7 @@ def simulate(scenario: Scenario, history: bool = True, max_seconds: float | None
         info.update(accuracy_dt=accuracy_dt, converged=converged)
         _check_line_ends(system, scenario, info)
         _check_rail_theory(system, info)
+        _check_lateral_drift(system, scenario, info)
         Y, peak, tpeak, (low, tlow), nsteps, every = out
         growth, losses = info.pop("growth_rate", None), info.pop("losses")
     else:
