@@ -888,7 +888,9 @@ def simulate(scenario: Scenario, history: bool = True, max_seconds: float | None
         line (:func:`line_end_crossings`); onto rigid ground beyond it (``track.rail_ends``
         hinged or clamped) the run warns and ``result.info["converged"]`` is False, and so
         with Timoshenko rails whose elements are too long for converged wheel channels
-        (``result.info["timoshenko_shear_ratio"]``, :func:`timoshenko_shear_ratio`).
+        (``result.info["timoshenko_shear_ratio"]``, :func:`timoshenko_shear_ratio`) and
+        with a run long enough for an undamped lateral mode of the vehicle to drift too
+        far in phase (``result.info["lateral_phase_drift"]``, :func:`lateral_phase_drift`).
 
     Raises
     ------
