@@ -10,7 +10,6 @@ from __future__ import annotations
 
 import functools
 import math
-import re
 import sys
 import time
 import warnings
@@ -21,6 +20,8 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 import pandas as pd
+from scipy import sparse
+from scipy.sparse import csgraph
 
 from . import coupled, kernel, limits
 from .cache import _CACHES, ResultCache, cache_sizes, nbytes  # noqa: F401 (public here too)
@@ -431,8 +432,8 @@ def lateral_phase_drift(system, dt: float, duration: float) -> tuple[float, floa
 
     The rails are laterally rigid, so the lateral modes are those of the vehicle on rigid
     rails (the eigenvalues of :meth:`ttbis_core.model.System.state_matrix` at ``t = 0``,
-    as :attr:`ttbis_core.coupled.CoupledSystem.growth_rate`, car by car: on rigid rails
-    the cars are uncoupled); a mode is lateral when its sway and yaw DOFs hold
+    as :attr:`ttbis_core.coupled.CoupledSystem.growth_rate`, for each group of DOFs coupled
+    to one another: a car, on rigid rails); a mode is lateral when its sway and yaw DOFs hold
     :data:`LATERAL_SHARE` of its shape. Each rings for ``T =
     min(duration, 1 / (zeta omega))`` and drifts by ``omega T (omega dt)^2 / 12``
     (:data:`PHASE_DRIFT_LIMIT`).
@@ -456,15 +457,17 @@ def lateral_phase_drift(system, dt: float, duration: float) -> tuple[float, floa
     A = vehicle.state_matrix(0.0)
     n = A.shape[0] // 2
     names = vehicle.names
-    cars = {}  # on rigid rails the cars are uncoupled, and uncoupled from the structure
-    for i in range(vehicle.n_structure, n):
-        car = re.match(r"[a-z]+(\d+)", names[i])
-        cars.setdefault(car.group(1) if car else "", []).append(i)
+    # the groups of DOFs coupled to one another (each car on rigid rails, each mode of the
+    # structure): their modes are the whole system's, at a fraction of its eigenproblem
+    coupled = sparse.csr_matrix((A[n:, :n] != 0) | (A[n:, n:] != 0))
+    _, group = csgraph.connected_components(coupled, connection="weak")
+    lateral_dof = np.array([name.endswith((".sway", ".yaw")) for name in names])
     omega, zeta = [], []
-    for dofs in cars.values():
-        rows = np.r_[dofs, n + np.asarray(dofs)]
+    for g in np.unique(group[lateral_dof]):
+        dofs = np.flatnonzero(group == g)
+        rows = np.r_[dofs, n + dofs]
         lam, shapes = np.linalg.eig(A[np.ix_(rows, rows)])
-        lateral = np.array([names[i].endswith((".sway", ".yaw")) for i in dofs])
+        lateral = lateral_dof[dofs]
         energy = np.abs(shapes[: len(dofs)]) ** 2
         share = energy[lateral].sum(axis=0) / np.maximum(energy.sum(axis=0), 1e-300)
         keep = (lam.imag > 0) & (share >= LATERAL_SHARE)
