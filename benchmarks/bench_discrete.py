@@ -7,9 +7,9 @@ the CPU time is the steadier of the two):
 * the reference passage of issue 12: one car, the paper's 50 m bridge, 30 m of track on each
   side, 1.6 s at 83.3 m/s (the first axle leaves the line after 1.02 s and rolls on over the
   condensed track beyond its end, :mod:`ttbis_core.line.continuation`), at the default step
-  and mesh (1e-4 s, 2 elements per sleeper spacing: every channel within 0.38 % of its peak
-  of a run at a quarter of the step) and at a coarse one (2e-4 s, 1 element: displacements
-  within 0.09 % and forces 0.20 %, accelerations 0.77 %, not converged);
+  and mesh (1e-4 s, 2 elements per sleeper spacing: every channel within 0.18 % of its peak
+  of a run at a quarter of the step and of one with four times the elements) and at a
+  coarse one (2e-4 s, 1 element: not converged, the girder acceleration 0.70 % off);
 * the viaduct: 8 cars over 5 spans of 25 m with 100 m of track on each side, a 10 s passage,
   at the coarse step and mesh and at the default (``--quick``: 1 s of each); after 5.34 s
   every wheel is far beyond the line, which then vibrates freely at five times the step

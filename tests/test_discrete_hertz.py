@@ -79,7 +79,7 @@ def test_hertz_through_a_lift_off_matches_the_planar_reference():
     steps = round(sc.duration / sc.dt)
     ref = passage(
         line, sc.vehicle.car, 1.2e9, sc.speed, result.info["x_start"], sc.dt, steps,
-        hertz_G=G, rail_height=_weld_height,
+        hertz_G=G, rail_height=_weld_height, vehicle_beta=1.0 / 12.0,  # the car's default
     )  # fmt: skip
     assert ref["contact.1"].min() == 0.0 and len(result.info["contact_losses"]) >= 2  # lifted
     for channel, theirs, tolerance in (

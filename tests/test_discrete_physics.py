@@ -13,14 +13,16 @@ Measured on the case ``discrete`` (irregular rails, the whole 0.95 s run), peak 
 =====================  ================  ================  ================
 elements per spacing    dt = 2e-4 s       dt = 1e-4 s       dt = 2.5e-5 s
 =====================  ================  ================  ================
-1                       128093 (6688)     127943 (6843)     127897 (6893)
-2                       128142 (6698)     127993 (6851)     127948 (6904)
-4                       128110 (6701)     127961 (6852)     127918 (6904)
-8                                         127965 (6851)
+1                       128054 (6733)     127933 (6854)     127896 (6894)
+2                       128103 (6744)     127983 (6863)     127947 (6904)
+4                       128072 (6746)     127952 (6863)     127917 (6905)
+8                                         127956 (6863)
 =====================  ================  ================  ================
 
 (The train starts moving on with its static deflection, ``track.start = "moving"``; from
-rest every peak was 7 N lower and every smallest 2 N higher.)
+rest every peak was 7 N lower and every smallest 2 N higher. The vehicle's DOFs take Fox and
+Goodwin's scheme, ``track.vehicle_scheme``; at the average acceleration the row of 2 elements
+was 128142 (6698), 127993 (6851), 127948 (6904).)
 
 (Before the element's own flexibility was added the same table ran from 125833 N at 1 element
 to 127979 N at 8: the element size showed; now it is below 0.04 % from 1 to 8 elements and the

@@ -6,7 +6,9 @@ hand-written Hermite rail shapes, and integrates it by Newmark with the whole sp
 factored by SciPy at every step. The model's Newmark factors the line once and adds the moving
 wheels as a low-rank update with a window of the inverse: the same scheme, so the two agree to
 rounding when the 3-D car moves in its vertical plane (alike girders, smooth rails, no
-geometric stiffness).
+geometric stiffness). Both schemes of the car's DOFs (``track.vehicle_scheme``: Fox and
+Goodwin's ``beta = 1/12``, the default, and the average acceleration) are compared, each
+against the reference's own per-DOF Newmark at the same ``beta``.
 """
 
 from __future__ import annotations
@@ -35,11 +37,14 @@ OVERRIDES = {
 }
 
 
-@pytest.fixture(scope="module")
-def pair():
+SCHEMES = {"fox-goodwin": 1.0 / 12.0, "average": 0.25}  # the car's Newmark beta, by name
+
+
+@pytest.fixture(scope="module", params=list(SCHEMES))
+def pair(request):
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
-        sc = tt.load_case("discrete", OVERRIDES)
+        sc = tt.load_case("discrete", {**OVERRIDES, "track.vehicle_scheme": request.param})
         result = tt.simulate(sc)
     tr, br = sc.track, sc.bridge
     girder = (br.right.EI, br.right.mu, br.right.damping)
@@ -52,7 +57,10 @@ def pair():
         )
     )  # fmt: skip
     steps = round(sc.duration / sc.dt)
-    ref = passage(line, sc.vehicle.car, 1.2e9, sc.speed, result.info["x_start"], sc.dt, steps)
+    ref = passage(
+        line, sc.vehicle.car, 1.2e9, sc.speed, result.info["x_start"], sc.dt, steps,
+        vehicle_beta=SCHEMES[request.param],
+    )  # fmt: skip
     return result, ref
 
 

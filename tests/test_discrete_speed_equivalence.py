@@ -69,8 +69,15 @@ def test_the_small_cholesky_solves_as_numpy_and_refuses_an_indefinite_matrix():
 
 
 def _plain_newmark(system, dt, nsteps):
-    """Average-acceleration Newmark of the whole coupled system, one sparse LU per step."""
-    a0, a1, a2 = 4.0 / dt**2, 2.0 / dt, 4.0 / dt
+    """Newmark of the whole coupled system, one sparse LU per step, each DOF its own beta.
+
+    The line's DOFs at beta = 1/4, the vehicle's at its scheme's (``track.vehicle_scheme``:
+    1/12 for Fox and Goodwin's); gamma = 1/2. Per DOF: a1 = (y1 - y~) / (b dt^2), v1 = v~ +
+    dt/2 a1, with the predictors y~ = y + dt v + (1/2 - b) dt^2 a and v~ = v + dt/2 a.
+    """
+    beta = {"fox-goodwin": 1.0 / 12.0, "average": 0.25}[system.scenario.track.vehicle_scheme]
+    b = np.concatenate([np.full(system.n_line, 0.25), np.full(system.n - system.n_line, beta)])
+    to_acc, to_vel = sparse.diags(1.0 / (b * dt**2)), sparse.diags(1.0 / (2.0 * b * dt))
     M, C = system.M, system.C
     y, v, acc = system.y0.copy(), system.v0.copy(), system.a0.copy()  # the moving start
     vehicle, contact = [y[system.n_line :].copy()], []
@@ -82,19 +89,22 @@ def _plain_newmark(system, dt, nsteps):
     contact.append(force(0.0, y))
     for step in range(1, nsteps + 1):
         t = step * dt
-        S = system.stiffness(t) + a1 * C + a0 * M
-        rhs = system.load(t) + M @ (a0 * y + a2 * v + acc) + C @ (a1 * y + v)
+        S = system.stiffness(t) + C @ to_vel + M @ to_acc
+        y_pred, v_pred = y + dt * v + (0.5 - b) * dt**2 * acc, v + 0.5 * dt * acc
+        rhs = system.load(t) + M @ (to_acc @ y_pred) + C @ (to_vel @ y_pred - v_pred)
         y_new = splinalg.spsolve(sparse.csc_matrix(S), rhs)
-        acc_new = a0 * (y_new - y) - a2 * v - acc
-        v = v + 0.5 * dt * (acc + acc_new)
+        acc_new = to_acc @ (y_new - y_pred)
+        v = v_pred + 0.5 * dt * acc_new
         y, acc = y_new, acc_new
         vehicle.append(y[system.n_line :].copy())
         contact.append(force(t, y))
     return np.array(vehicle), np.array(contact)
 
 
-def test_the_compiled_step_is_a_plain_newmark_step():
+@pytest.mark.parametrize("vehicle_scheme", ["fox-goodwin", "average"])
+def test_the_compiled_step_is_a_plain_newmark_step(vehicle_scheme):
     overrides = {
+        "track.vehicle_scheme": vehicle_scheme,
         "duration": 0.03,
         "dt": 2e-4,
         "track.elements_per_spacing": 1,

@@ -2,7 +2,10 @@
 
 On laterally rigid rails with spring contacts the case ``discrete``'s wheelset yaw at
 42.6 Hz has no damping (the primary suspension has none longitudinally): it rings through
-the run, and Newmark's period error drifts its phase by ``omega T (omega dt)^2 / 12``.
+the run, and the average acceleration's period error drifts its phase by
+``omega T (omega dt)^2 / 12`` (``track.vehicle_scheme = "average"``, pinned here: Fox and
+Goodwin's scheme, the default, drifts by ``omega T (omega dt)^4 / 480``, 1e-6 rad over
+3 s, ``tests/test_vehicle_scheme.py``).
 :func:`ttbis_core.simulate.lateral_phase_drift` computes that drift from the vehicle's
 modes; above :data:`ttbis_core.simulate.PHASE_DRIFT_LIMIT` the run warns and says it is
 not converged. Checked against the step's error measured here (the wheelsets' yaw
@@ -37,13 +40,14 @@ from ttbis_core.errors import AccuracyWarning
 from ttbis_core.simulate import PHASE_DRIFT_LIMIT, _check_lateral_drift, lateral_phase_drift
 
 YAW = [f"wheelset0.{i}.yaw.acc" for i in range(1, 5)]
+AVERAGE = {"track.vehicle_scheme": "average"}  # the scheme whose drift the limit was set on
 #: the worst step error per radian of drift measured (case discrete), the limit's basis
 WORST_PER_RADIAN = 0.16
 
 
 def _yaw_error(overrides):
     """The rule's verdict and drift, and the yaw accelerations' error against dt / 4."""
-    sc = tt.load_case("discrete", {**overrides, "output_every": 10})
+    sc = tt.load_case("discrete", {**AVERAGE, **overrides, "output_every": 10})
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
         coarse = tt.simulate(sc)
@@ -73,12 +77,16 @@ def test_the_verdict_follows_the_phase_drift_and_bounds_the_error(overrides, con
 
 
 def test_the_drift_is_that_of_the_undamped_wheelset_yaw_and_creep_damps_it():
-    sc = tt.load_case("discrete", {"duration": 1.6})
+    sc = tt.load_case("discrete", {**AVERAGE, "duration": 1.6})
     drift, frequency, zeta = lateral_phase_drift(CoupledSystem(sc), sc.dt, sc.duration)
     assert frequency == pytest.approx(42.59, abs=0.01) and zeta < 1e-6
     omega = 2 * math.pi * frequency
-    assert drift == pytest.approx(omega * 1.6 * (omega * sc.dt) ** 2 / 12, rel=1e-12)
-    creep = tt.load_case("discrete", {"duration": 1.6, "contact.lateral": "creep"})
+    # the leading term of the exact discrete frequency's error (next term: 3/20 (omega dt)^2)
+    assert drift == pytest.approx(omega * 1.6 * (omega * sc.dt) ** 2 / 12, rel=2e-4)
+    fox_goodwin = tt.load_case("discrete", {"duration": 1.6})  # the default scheme
+    drift_fg = lateral_phase_drift(CoupledSystem(fox_goodwin), sc.dt, sc.duration)[0]
+    assert drift_fg == pytest.approx(omega * 1.6 * (omega * sc.dt) ** 4 / 480, rel=2e-3)
+    creep = tt.load_case("discrete", {**AVERAGE, "duration": 1.6, "contact.lateral": "creep"})
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
         damped = lateral_phase_drift(CoupledSystem(creep), sc.dt, sc.duration)
@@ -87,7 +95,7 @@ def test_the_drift_is_that_of_the_undamped_wheelset_yaw_and_creep_damps_it():
 
 
 def test_a_long_run_warns_and_names_the_step():
-    sc = tt.load_case("discrete", {"duration": 0.05})
+    sc = tt.load_case("discrete", {**AVERAGE, "duration": 0.05})
     system = CoupledSystem(sc)
     drift = lateral_phase_drift(system, sc.dt, 3.0)[0]
     assert drift > PHASE_DRIFT_LIMIT

@@ -56,7 +56,8 @@ def test_the_vehicle_is_solved_by_its_inverse(case, overrides):
     dt = 1e-4
     ops = system.operators(dt)[0]
     nl = system.n_line
-    S = (system.K + (2.0 / dt) * system.C + (4.0 / dt**2) * system.M).tocsc()[nl:, nl:]
+    beta = 1.0 / 12.0  # the vehicle's default scheme, Fox and Goodwin's
+    S = (system.K + system.C / (2 * beta * dt) + system.M / (beta * dt**2)).tocsc()[nl:, nl:]
     rng = np.random.default_rng(3)
     x = rng.standard_normal(S.shape[0])
     got = x.copy()

@@ -575,6 +575,9 @@ class Span(Params):
     rayleigh_f2: float = _SPAN_DAMPING["rayleigh_f2"]
 
 
+#: Newmark's beta of the vehicle's DOFs on the discrete track, by name
+VEHICLE_BETA = {"fox-goodwin": 1.0 / 12.0, "average": 0.25}
+VEHICLE_SCHEMES = tuple(VEHICLE_BETA)
 #: the track models: the paper's (layers in sine modes) and the discrete track (finite elements)
 TRACK_MODELS = ("paper", "discrete")
 _LAYER_K = (5e6, 5e9)  # N/m per rail seat: soft pads (0.1 x reference) to stiff ones (10 x)
@@ -678,6 +681,14 @@ class Track(Params):
         "equations of motion) or rest (the static solution at rest, as the paper's model "
         "starts)",
         default="moving",
+    )
+    vehicle_scheme: str = choice(
+        VEHICLE_SCHEMES,
+        doc="Newmark's beta of the vehicle's DOFs (discrete track; the line's is 1/4): "
+        "fox-goodwin (beta = 1/12: the vehicle's own modes and the wheels' resonance on "
+        "the track without their period error of second order; conditionally stable, "
+        "checked at every run) or average (beta = 1/4, as the line: unconditionally stable)",
+        default="fox-goodwin",
     )
     rail_kGA: float = quantity(
         "N",

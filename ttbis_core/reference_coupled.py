@@ -6,7 +6,8 @@ wheelsets in bounce. This module writes those ten equations by hand, puts each w
 rails through a Hertz spring and Hermite cubic rail shapes written here (with, in series, the
 deflection of the rail element itself under the wheel, clamped at its nodes:
 ``a^3 b^3 / (3 EI l^3)`` at distances ``a``, ``b`` from them), and integrates vehicle
-and line by Newmark's average acceleration with the whole matrix ``M + dt/2 C + dt^2/4 K(t)``
+and line by Newmark (``gamma = 1/2``; the line's DOFs at ``beta = 1/4``, the car's at its own
+``vehicle_beta``, each DOF by its textbook predictor and corrector) with the whole matrix
 assembled and factored by SciPy at every step. It shares no code with
 :mod:`ttbis_core.coupled` or the model's assembly; it takes the line's matrices and DOF maps
 from :mod:`ttbis_core.line` (tested against closed forms on its own).
@@ -174,6 +175,7 @@ def passage(
     steps: int,
     hertz_G: float | None = None,
     rail_height: Callable[[float], float] | None = None,
+    vehicle_beta: float = 0.25,
 ) -> dict[str, np.ndarray]:
     """The car's passage over the line from the moving static state, by a dense-free Newmark.
 
@@ -200,6 +202,9 @@ def passage(
         ``k_contact``.
     rail_height : callable, optional
         The rails' vertical irregularity at ``x`` (m, positive down), both rails alike.
+    vehicle_beta : float
+        Newmark's ``beta`` of the car's DOFs (1/4: the average acceleration, as the line's;
+        1/12: Fox and Goodwin's).
 
     Returns
     -------
@@ -273,16 +278,25 @@ def passage(
     A, beta, r = contacts(0.0)
     residual = f - K0 @ y - A @ forces(A, beta, r, y)[0] - C @ v
     a = splinalg.splu(M).solve(residual)
-    S = (4 / dt**2) * M + (2 / dt) * C + K0
+    # per DOF: y1 = y~ + B dt^2 a1, v1 = v~ + dt/2 a1, y~ = y + dt v + (1/2 - B) dt^2 a,
+    # v~ = v + dt/2 a; so a1 = (y1 - y~) / (B dt^2), v1 = v~ + (y1 - y~) / (2 B dt), and the
+    # equations of motion at the step's end are S y1 = f + M (y~ / (B dt^2)) + C (y~ / (2 B dt)
+    # - v~) with S = K + C / (2 B dt) + M / (B dt^2), B the diagonal of the DOFs' betas
+    B = np.concatenate([np.full(nl, 0.25), np.full(n - nl, vehicle_beta)])
+    to_acc = sparse.diags(1.0 / (B * dt**2))
+    to_vel = sparse.diags(1.0 / (2.0 * B * dt))
+    S = (M @ to_acc + C @ to_vel + K0).tocsc()
     out = {"time": [], "car.bounce": [], "bridge.mid": [], "contact.1": []}
     for step in range(steps + 1):
         t = step * dt
         if step:
             A, beta, r = contacts(t)
-            b = f + M @ ((4 / dt**2) * y + (4 / dt) * v + a) + C @ ((2 / dt) * y + v)
+            y_pred = y + dt * v + (0.5 - B) * dt**2 * a
+            v_pred = v + 0.5 * dt * a
+            b = f + M @ (to_acc @ y_pred) + C @ (to_vel @ y_pred - v_pred)
             y_new = newton(S, b, A, beta, r, y)
-            a_new = (4 / dt**2) * (y_new - y) - (4 / dt) * v - a
-            v = v + dt / 2 * (a + a_new)
+            a_new = to_acc @ (y_new - y_pred)
+            v = v_pred + 0.5 * dt * a_new
             y, a = y_new, a_new
         out["time"].append(t)
         out["car.bounce"].append(y[nl] - rigid[0])

@@ -25,6 +25,7 @@ from scipy.sparse import csgraph
 
 from . import coupled, kernel, limits
 from .cache import _CACHES, ResultCache, cache_sizes, nbytes  # noqa: F401 (public here too)
+from .coupled.scheme import frequency_error
 from .errors import (
     AccuracyWarning,
     ContactLossWarning,
@@ -33,6 +34,7 @@ from .errors import (
     UnstableTimeStepError,
 )
 from .model import Channel, assemble
+from .params import VEHICLE_BETA
 
 if TYPE_CHECKING:
     from .indices import RunningQuality
@@ -421,7 +423,10 @@ TIMOSHENKO_SHEAR_RATIO = 0.0125
 #: of their peak per radian of drift on the case discrete (0.20 % at 0.015 rad: 0.95 s at
 #: 1e-4 s; 0.38 % at 0.026 rad: 1.6 s; 0.85 % at 0.057 rad: 1.6 s at 1.5e-4 s; 0.81 % at
 #: 0.060 rad: 0.95 s at 2e-4 s) and 5 % per radian over the 8-car viaduct's 10 s (0.80 %
-#: at 0.16 rad). Above this drift the run says it is not converged (0.5 % / 15 % per rad)
+#: at 0.16 rad), all with the vehicle at the average acceleration. Above this drift the
+#: run says it is not converged (0.5 % / 15 % per rad). Fox and Goodwin's scheme on the
+#: vehicle, the default (:mod:`ttbis_core.coupled.scheme`), drifts by ``(omega dt)^4 / 480``
+#: per radian instead: 1e-6 rad over 3 s at 1e-4 s
 PHASE_DRIFT_LIMIT = 0.033  # rad
 #: a vehicle mode is lateral when its sway and yaw DOFs hold this share of its shape
 LATERAL_SHARE = 0.5
@@ -435,8 +440,11 @@ def lateral_phase_drift(system, dt: float, duration: float) -> tuple[float, floa
     as :attr:`ttbis_core.coupled.CoupledSystem.growth_rate`, for each group of DOFs coupled
     to one another: a car, on rigid rails); a mode is lateral when its sway and yaw DOFs hold
     :data:`LATERAL_SHARE` of its shape. Each rings for ``T =
-    min(duration, 1 / (zeta omega))`` and drifts by ``omega T (omega dt)^2 / 12``
-    (:data:`PHASE_DRIFT_LIMIT`).
+    min(duration, 1 / (zeta omega))`` and drifts by ``omega T`` times the relative error of
+    its discrete frequency at the vehicle's Newmark ``beta``
+    (:func:`ttbis_core.coupled.scheme.frequency_error`: ``(omega dt)^2 / 12`` for the
+    average acceleration, ``(omega dt)^4 / 480`` for Fox and Goodwin's;
+    :data:`PHASE_DRIFT_LIMIT`).
 
     Parameters
     ----------
@@ -477,7 +485,8 @@ def lateral_phase_drift(system, dt: float, duration: float) -> tuple[float, floa
     if omega.size == 0:
         return 0.0, 0.0, 0.0
     ring = np.minimum(duration, 1.0 / np.maximum(zeta * omega, 1e-300))
-    drift = omega * ring * (omega * dt) ** 2 / 12.0
+    beta = VEHICLE_BETA[system.scenario.track.vehicle_scheme]
+    drift = omega * ring * frequency_error(omega * dt, beta)
     k = int(np.argmax(drift))
     return float(drift[k]), float(omega[k] / (2 * np.pi)), float(zeta[k])
 
@@ -489,7 +498,8 @@ def _check_lateral_drift(system, scenario, info):
     if drift <= PHASE_DRIFT_LIMIT:
         return
     info["converged"] = False
-    needed = scenario.dt * math.sqrt(PHASE_DRIFT_LIMIT / drift)
+    order = 2 if VEHICLE_BETA[scenario.track.vehicle_scheme] == 0.25 else 4  # of the error
+    needed = scenario.dt * (PHASE_DRIFT_LIMIT / drift) ** (1.0 / order)
     warnings.warn(
         f"the vehicle's lateral mode at {frequency:.3g} Hz (damping ratio {zeta:.2g}) rings "
         f"through the run, and Newmark's period error drifts its phase by {drift:.2g} rad "
@@ -615,7 +625,7 @@ def line_end_crossings(system, duration: float) -> list[tuple[str, float, str]]:
     (128 kN on the line), a tensile -147 kN, and 3.1 % of their peak off at a quarter of the
     step; with ``track.rail_ends = "clamped"`` 227 kN and -78 kN, still 2.6 % off. With the
     default ``track.rail_ends = "track"`` the track goes on beyond the line
-    (:mod:`ttbis_core.line.continuation`) and the same passage is converged (0.38 %): its
+    (:mod:`ttbis_core.line.continuation`) and the same passage is converged (0.18 %): its
     crossings are listed and not warned of. Prescribed moving forces (load trains) have no
     contact stiffness and are not counted.
 

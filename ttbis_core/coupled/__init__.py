@@ -26,6 +26,7 @@ from ..limits import MEMORY_SHARE, TooLargeError, available_memory, budget
 from ..registry import model_part
 from . import band, stepper
 from . import hertz as hertz_mod
+from .scheme import check_vehicle_step
 from .system import START_MARGIN, CoupledSystem, start_position
 
 if TYPE_CHECKING:
@@ -242,6 +243,9 @@ def integrate(
 
     Raises
     ------
+    UnstableTimeStepError
+        When ``dt`` is beyond the stability of the vehicle's scheme
+        (:func:`ttbis_core.coupled.scheme.check_vehicle_step`).
     DivergenceError
         When an output becomes NaN or infinite.
     TooLargeError
@@ -251,6 +255,7 @@ def integrate(
     system = coupled_system(sc) if system is None else system
     nsteps = max(math.ceil(sc.duration / sc.dt - 1e-9), 1)
     every = sc.output_every if history else nsteps + 1
+    check_vehicle_step(system, sc.dt)
     ops, mesh, wheels = system.operators(sc.dt)
     rail = int(np.count_nonzero(mesh.rail_index >= 0))
     _check_memory(system, nsteps, every, rail * (2 * mesh.window + 1))

@@ -12,14 +12,17 @@ wheel's lateral spring (in ``K0``) anchored at its rail's lateral profile ``r_y,
 rails are laterally rigid; zero without lateral profiles). A prescribed moving force (a load
 train's axle half on a rail) is a contact with ``k_c = 0`` and no ``e_c``: ``P0_c`` is the
 force, which enters the load only (its row of the wheels' system is the identity's, so
-its ``w_c`` is 0). Newmark's average acceleration
-(beta = 1/4, gamma = 1/2, unconditionally stable, no numerical damping) solves at every
-step
+its ``w_c`` is 0). Newmark's average acceleration on the line's DOFs
+(beta = 1/4, gamma = 1/2, unconditionally stable, no numerical damping) and Fox and
+Goodwin's beta = 1/12 on the vehicle's (``track.vehicle_scheme``, the default; or 1/4 as the
+line's: :mod:`ttbis_core.coupled.scheme`) solve at every step
 
-    (S0 + U diag(k) U^T) y_{n+1} = b_{n+1},   S0 = K0 + 2/dt C + 4/dt^2 M,
+    (S0 + U diag(k) U^T) y_{n+1} = b_{n+1},   S0 = K0 + C / (2 beta dt) + M / (beta dt^2),
 
-where ``S0`` is constant (block-diagonal: the line and the vehicle, each banded, factored
-once) and ``U = [a_c]`` moves with the wheels. By the Woodbury identity
+``beta`` that of each DOF's block (:func:`newmark_coefficients`), where ``S0`` is constant
+(block-diagonal: the line and the vehicle, each banded, factored once; no mass and no
+damper couples them, so each block is symmetric) and ``U = [a_c]`` moves with the wheels.
+By the Woodbury identity
 
     y = z - S0^-1 U w,   z = S0^-1 b,   (diag(1/k) + U^T S0^-1 U) w = U^T z,
 
@@ -255,6 +258,9 @@ class Operators(NamedTuple):
     vehicle_reach : numpy.ndarray
         ``(vehicle DOFs, 2)`` int64: the columns ``lo..hi-1`` outside which a row of
         ``vehicle_inverse`` is 0 (the cars of a train are uncoupled: a row reaches its car).
+    vehicle_beta : float
+        Newmark's ``beta`` of the vehicle's DOFs (``gamma = 1/2``): their ``S0`` is
+        ``K + C / (2 beta dt) + M / (beta dt^2)`` (:func:`newmark_coefficients`).
     """
 
     line_factor: np.ndarray
@@ -281,6 +287,7 @@ class Operators(NamedTuple):
     vehicle_lower: int
     vehicle_inverse: np.ndarray
     vehicle_reach: np.ndarray
+    vehicle_beta: float
 
 
 class Extras(NamedTuple):
@@ -525,6 +532,53 @@ def _newmark_update(b, y, v, acc, inertia, damping, lo, hi, h, c0, c2, n0, n1, n
         y[i] = b[i]
         inertia[i] = n0 * y[i] + n2 * v[i] + acc[i]
         damping[i] = n1 * y[i] + v[i]
+
+
+@njit(cache=True)
+def newmark_coefficients(h, beta):
+    """Newmark's coefficients (``gamma = 1/2``) of a step ``h`` for DOFs of parameter ``beta``.
+
+    Parameters
+    ----------
+    h : float
+        Time step (s).
+    beta : float
+        Newmark's ``beta``: 1/4 the average acceleration, 1/12 Fox and Goodwin's.
+
+    Returns
+    -------
+    numpy.ndarray
+        ``(p0, p1, p2, q0, q1, q2)``: the new acceleration is ``p0 (y1 - y) - p1 v - p2 a``
+        and the step's right-hand side takes ``M (p0 y + p1 v + p2 a)`` and
+        ``C (q0 y + q1 v + q2 a)`` (with ``S0 = K + q0 C + p0 M``).
+    """
+    return np.array(
+        [
+            1.0 / (beta * h * h),
+            1.0 / (beta * h),
+            0.5 / beta - 1.0,
+            0.5 / (beta * h),
+            0.5 / beta - 1.0,
+            h * (0.25 / beta - 1.0),
+        ]
+    )
+
+
+@njit(cache=True)
+def _newmark_rows(b, y, v, acc, inertia, damping, lo, hi, h, coef):
+    """Rows ``lo..hi-1``: Newmark's new state from the solution ``b``, any ``beta``.
+
+    ``coef`` from :func:`newmark_coefficients`; the next step's inertia and damping
+    arguments are those of the same step (the vehicle's rows, which never change step).
+    """
+    p0, p1, p2, q0, q1, q2 = coef[0], coef[1], coef[2], coef[3], coef[4], coef[5]
+    for i in range(lo, hi):
+        a_new = p0 * (b[i] - y[i]) - p1 * v[i] - p2 * acc[i]
+        v[i] += 0.5 * h * (acc[i] + a_new)
+        acc[i] = a_new
+        y[i] = b[i]
+        inertia[i] = p0 * y[i] + p1 * v[i] + p2 * acc[i]
+        damping[i] = q0 * y[i] + q1 * v[i] + q2 * acc[i]
 
 
 @njit(cache=True)
@@ -1007,6 +1061,10 @@ def run(
     # the inertia and damping arguments of the next step
     inertia = a0 * y + a2 * v + acc
     damping = a1 * y + v
+    vehicle_coef = newmark_coefficients(dt, ops.vehicle_beta)
+    p, q = vehicle_coef[:3], vehicle_coef[3:]
+    inertia[nl:] = p[0] * y[nl:] + p[1] * v[nl:] + p[2] * acc[nl:]
+    damping[nl:] = q[0] * y[nl:] + q[1] * v[nl:] + q[2] * acc[nl:]
     xy = np.empty((ops.products.pairs, 4))
     _pair_up(inertia, damping, xy)
     scratch = np.empty(nl)
@@ -1152,7 +1210,7 @@ def run(
                 n0, n1, n2 = (f0, f1, f2) if start <= step < stop else (a0, a1, a2)
                 _newmark_update(b, y, v, acc, inertia, damping, 0, nl, h, c0, c2, n0, n1, n2)
                 _pair_up(inertia, damping, xy)
-            _newmark_update(b, y, v, acc, inertia, damping, nl, n, dt, a0, a2, a0, a1, a2)
+            _newmark_rows(b, y, v, acc, inertia, damping, nl, n, dt, vehicle_coef)
         # part: outputs
         if hertz_run:  # the forces as solved: a zero spring with the force as its preload
             k_now, p_now = zeros, force

@@ -56,11 +56,21 @@ from ..cache import nbytes
 from ..errors import ParameterError
 from ..layouts import Probes, Profile
 from ..model import Channel, acceleration_of, assemble, hertz_arrays, uses_hertz
+from ..params import VEHICLE_BETA
 from ..registry import model_part
 from ..vehicles import SIDES, train_length
 from . import band
 from .bubble import flexibilities
-from .stepper import Extras, Mesh, Operators, Wheels, _nonzero_reach, beyond, product_layout
+from .stepper import (
+    Extras,
+    Mesh,
+    Operators,
+    Wheels,
+    _nonzero_reach,
+    beyond,
+    newmark_coefficients,
+    product_layout,
+)
 
 if TYPE_CHECKING:
     from ..params import Scenario
@@ -916,7 +926,11 @@ class CoupledSystem:
         nl = self.n_line
         S = sparse.csr_matrix(self.K + (2.0 / dt) * self.C + (4.0 / dt**2) * self.M)
         line_factor = self.line_factor(dt, S)
-        vehicle = _VehicleFactor(S[nl:, nl:], self.symmetric)
+        beta = VEHICLE_BETA[self.scenario.track.vehicle_scheme]
+        coef = newmark_coefficients(float(dt), beta)
+        car = slice(nl, self.n)
+        S_vehicle = self.K[car, car] + coef[3] * self.C[car, car] + coef[0] * self.M[car, car]
+        vehicle = _VehicleFactor(sparse.csr_matrix(S_vehicle), self.symmetric)
         E = np.zeros((self.n - nl, len(self.contacts)))
         for j, c in enumerate(self.contacts):
             for d, v in c.e:
@@ -966,6 +980,7 @@ class CoupledSystem:
             vehicle.lower,
             np.ascontiguousarray(inverse),
             _nonzero_reach(inverse),
+            beta,
         )
         mesh = self._mesh(index, window)
         cs = self.contacts
