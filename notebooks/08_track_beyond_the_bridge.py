@@ -45,7 +45,7 @@ discrete_plot.histories_plot(
 # ## A speed sweep
 #
 # The discrete track at a coarser step and mesh (2e-4 s, 1 element per spacing: every
-# channel within 0.62 % of its peak at the defaults), to keep the sweep short.
+# channel within 0.56 % of its peak at the defaults), to keep the sweep short.
 
 # %%
 speeds = (
@@ -147,6 +147,29 @@ discrete_plot.histories_plot(starts, ["wheelset0.4.bounce.acc", "contact0.4.righ
 # from the start, the two agree (peak contact force 127 993 against 127 986 N).
 
 # %% [markdown]
+# ## The vehicle's scheme: the undamped wheelset yaw
+#
+# On laterally rigid rails with spring contacts the wheelset yaw (42.6 Hz) has no damping:
+# it rings through the run, and the average acceleration's period error drifts its phase.
+# The vehicle's DOFs therefore step with Fox and Goodwin's `beta = 1/12`
+# (`track.vehicle_scheme = "fox-goodwin"`, the default), whose period error is of fourth
+# order; the line's stay at the average acceleration. Over 3 s, each scheme at the default
+# step against a quarter of it:
+
+# %%
+schemes = discrete_study.scheme_runs(duration=3.0)
+discrete_study.scheme_table(schemes)
+
+# %%
+discrete_plot.scheme_error_plot(discrete_study.scheme_errors(schemes))
+
+# %% [markdown]
+# **Reading.** With the average acceleration the yaw's error grows with the run (0.76 % of
+# its peak by 3 s, and the run says it is not converged); with Fox and Goodwin's scheme it
+# stays at 0.02 %, and the same step costs the same. The 8-car viaduct's 10 s passage is
+# converged in every channel (0.11 %) where its lateral ones were 0.80 % off.
+
+# %% [markdown]
 # ## What we learned
 #
 # * For the car body and the girders the paper's track model is adequate: local track
@@ -166,8 +189,10 @@ discrete_plot.histories_plot(starts, ["wheelset0.4.bounce.acc", "contact0.4.righ
 # * Where the modelled line ends, the track must go on: a wheel that rolls onto rigid ground
 #   beyond it meets an artificial step (loads from -143 to 280 kN in the stored history),
 #   which the condensed track beyond the line removes (10 to 135 kN); the 1.6 s passage is
-#   then converged to 0.4 % of every channel's peak at the default step and mesh.
+#   then converged to 0.2 % of every channel's peak at the default step and mesh.
 # * The train must start moving with its static deflection: from rest its wheels are kicked
 #   at t = 0, and with stiff pads that kick alone made the default step look unconverged.
+# * The vehicle needs a scheme of its own: its undamped wheelset yaw drifts in phase with the
+#   average acceleration (0.76 % over 3 s), not with Fox and Goodwin's (0.02 %).
 # * The ballast force under the most loaded sleeper (42 kN at 300 km/h, 57 kN at 360 km/h) is
 #   a result of its own, which the paper's smeared layers cannot give.

@@ -65,3 +65,17 @@ def test_the_start_table_compares_the_starts():
     moving, rest = table.loc["moving"], table.loc["rest"]
     assert moving["wheelset_acc_max"] < 0.6 * rest["wheelset_acc_max"]
     assert rest["load_min"] < moving["load_min"] < moving["load_max"] < rest["load_max"]
+
+
+def test_the_scheme_table_reads_the_runs_it_is_given():
+    runs = discrete_study.scheme_runs(duration=0.3)
+    table = discrete_study.scheme_table(runs)
+    errors = discrete_study.scheme_errors(runs)
+    assert list(table.index) == list(discrete_study.SCHEMES)
+    assert table["converged"].all()  # 0.3 s is short for the yaw's drift
+    # the channel's error history peaks at the table's worst over the four wheelsets, or below
+    assert (errors.max() <= table["yaw_error_pct"] + 1e-12).all()
+    assert (
+        table.loc["average", "phase_drift_rad"] > 1e3 * table.loc["fox-goodwin", "phase_drift_rad"]
+    )
+    assert errors.index.equals(runs["average"][0].frame.index)

@@ -64,6 +64,32 @@ def histories_plot(runs: Mapping[str, Result], channels: Iterable[str]) -> Figur
     return fig
 
 
+def scheme_error_plot(errors: pd.DataFrame) -> Figure:
+    """Each vehicle scheme's step error through the run.
+
+    Parameters
+    ----------
+    errors : pandas.DataFrame
+        Indexed by time (s), a column per scheme (% of the channel's peak), as
+        :func:`ttbis_core.discrete_study.scheme_errors` returns.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(figsize=(9.0, 3.0))
+    for scheme in errors:
+        ax.plot(errors.index, errors[scheme], lw=0.8, label=scheme)
+    ax.axhline(0.5, color="k", lw=0.8, ls="--", label="0.5 % (converged)")
+    ax.set_xlabel("time (s)")
+    ax.set_ylabel("step error (% of peak)")
+    ax.legend(fontsize=8, loc="upper left")
+    fig.tight_layout()
+    return fig
+
+
 def sweep_plot(table: pd.DataFrame, channels: Iterable[str]) -> Figure:
     """Peaks against speed, paper's model and discrete track, one panel per channel.
 

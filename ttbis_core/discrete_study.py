@@ -27,8 +27,99 @@ CHANNELS = (
 )
 #: the car body's lateral channels the lateral comparison reports
 LATERAL_CHANNELS = ("car0.sway.acc", "car0.roll.acc", "car0.yaw.acc")
-#: a coarser step and mesh for speed sweeps (every channel within 0.62 % of its peak of the
-#: default's, measured on the case discrete over its first 0.5 s)
+#: the vehicle's schemes :func:`scheme_runs` compares (``track.vehicle_scheme``), the default
+#: first
+SCHEMES = ("fox-goodwin", "average")
+#: the channel the schemes are compared on: the undamped wheelset yaw's acceleration
+SCHEME_CHANNEL = "wheelset0.1.yaw.acc"
+
+
+def scheme_runs(
+    overrides: Mapping[str, object] | None = None, duration: float = 3.0, refine: int = 4
+) -> dict[str, tuple[Result, Result]]:
+    """The case ``discrete`` with each vehicle scheme, at its step and at ``dt / refine``.
+
+    Parameters
+    ----------
+    overrides : mapping, optional
+        Applied to the case ``discrete``.
+    duration : float
+        Run time (s): the undamped wheelset yaw drifts in phase with it.
+    refine : int
+        The finer run's step is ``dt / refine`` (stored every ``refine`` steps, at the
+        coarser run's times).
+
+    Returns
+    -------
+    dict
+        ``{scheme: (run, finer run)}`` for ``track.vehicle_scheme`` ``"fox-goodwin"`` (the
+        default) and ``"average"``.
+    """
+    sc = load_case("discrete", {**dict(overrides or {}), "duration": duration, "output_every": 1})
+    finer = {"dt": sc.dt / refine, "output_every": refine}
+    runs = {}
+    for scheme in SCHEMES:
+        base = with_overrides(sc, {"track.vehicle_scheme": scheme})
+        runs[scheme] = (_quiet(base), _quiet(with_overrides(base, finer)))
+    return runs
+
+
+def scheme_errors(
+    runs: Mapping[str, tuple[Result, Result]], channel: str = SCHEME_CHANNEL
+) -> pd.DataFrame:
+    """Each scheme's step error on ``channel`` through the run, in % of its peak.
+
+    Parameters
+    ----------
+    runs : mapping
+        ``{scheme: (run, finer run)}``, as :func:`scheme_runs` returns.
+    channel : str
+        The channel compared.
+
+    Returns
+    -------
+    pandas.DataFrame
+        Indexed by time (s), a column per scheme: ``|run - finer| / max|finer|`` (%).
+    """
+    columns = {}
+    for scheme, (base, fine) in runs.items():
+        a, b = base.frame[channel], fine.frame[channel].reindex(base.frame.index, method="nearest")
+        columns[scheme] = 100.0 * (a - b).abs() / b.abs().max()
+    return pd.DataFrame(columns)
+
+
+def scheme_table(runs: Mapping[str, tuple[Result, Result]]) -> pd.DataFrame:
+    """What each vehicle scheme gives over the run: the yaw's error, its drift, the verdict.
+
+    Parameters
+    ----------
+    runs : mapping
+        ``{scheme: (run, finer run)}``, as :func:`scheme_runs` returns.
+
+    Returns
+    -------
+    pandas.DataFrame
+        Index the schemes; columns ``yaw_error_pct`` (the wheelsets' yaw accelerations' largest
+        step error, % of their peak), ``phase_drift_rad`` (``info["lateral_phase_drift"]``)
+        and ``converged`` (``info["converged"]``).
+    """
+    rows = {}
+    for scheme, (base, fine) in runs.items():
+        yaw = base.frame.filter(regex=r"^wheelset.*\.yaw\.acc$").columns
+        a, b = base.frame[yaw], fine.frame[yaw].reindex(base.frame.index, method="nearest")
+        rows[scheme] = {
+            "yaw_error_pct": float(100.0 * ((a - b).abs().max() / b.abs().max()).max()),
+            "phase_drift_rad": base.info["lateral_phase_drift"],
+            "converged": bool(base.info["converged"]),
+        }
+    table = pd.DataFrame.from_dict(rows, orient="index")
+    table.index.name = "vehicle_scheme"
+    return table
+
+
+#: a coarser step and mesh for speed sweeps (every channel within 0.56 % of its peak of the
+#: default's, measured on the case discrete over its first 0.5 s; 0.61 % with the vehicle
+#: at the average acceleration)
 SWEEP = {"dt": 2e-4, "track.elements_per_spacing": 1, "output_every": 5}
 
 
