@@ -10,11 +10,12 @@ contacts: the primary suspension has no longitudinal damping) rings through a ru
 drifts in phase; the wheels' resonance on the track is carried by the wheelset's mass.
 
 With ``track.vehicle_scheme = "fox-goodwin"`` the vehicle's DOFs take ``beta = 1/12``
-(``gamma = 1/2``; Fox and Goodwin 1949, see Hughes, *The Finite Element Method*, 2000,
-section 9.1): its undamped period error is of fourth order, ``(omega dt)^4 / 480`` per
-radian. Newmark's parameters may differ from DOF to DOF when each DOF keeps its own
-kinematic relations and the equations of motion hold at the end of the step for all
-(Belytschko and Mullen 1978 partition the nodes of a mesh between two schemes so): the
+(``gamma = 1/2``; L. Fox and E. T. Goodwin, Proc. Cambridge Philos. Soc. 45, 1949, 373-388;
+T. J. R. Hughes, *The Finite Element Method*, Dover 2000, chapter 9): its undamped period
+error is of fourth order, ``(omega dt)^4 / 480`` per radian. Newmark's parameters may differ
+from DOF to DOF when each DOF keeps its own kinematic relations and the equations of motion
+hold at the end of the step for all (T. Belytschko and R. Mullen, Int. J. Numer. Methods
+Eng. 12, 1978, 1575-1586, partition the nodes of a mesh between two schemes so): the
 step's matrix is then ``K + C diag(q0) + M diag(p0)``, and since the line and the vehicle
 are coupled by the contact springs only (no mass and no damper across), it stays
 block-diagonal plus the contacts' low-rank part, each block symmetric: the step's
