@@ -139,3 +139,13 @@ def test_fox_goodwin_takes_the_drift_out_of_the_undamped_wheelset_yaw():
     assert info["converged"] and info["lateral_phase_drift"] < 1e-5
     error_average, info_average = _yaw_error("average")
     assert error_average > 0.005 and not info_average["converged"]
+
+
+def test_a_train_of_like_cars_has_its_cars_radius():
+    # the radius is taken once per distinct car: a train's is its car's, at any step
+    one = coupled.coupled_system(tt.load_case("viaduct", {"vehicle.cars": 1, "duration": 0.1}))
+    three = coupled.coupled_system(tt.load_case("viaduct", {"vehicle.cars": 3, "duration": 0.1}))
+    for dt in (1e-4, 2.5e-3):
+        r1, r3 = scheme.vehicle_step_radius(one, dt), scheme.vehicle_step_radius(three, dt)
+        assert r3 == pytest.approx(r1, rel=1e-9)
+    assert scheme.vehicle_step_radius(three, 2.5e-3)[0] > 1.01  # beyond the limit: seen

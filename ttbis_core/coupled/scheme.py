@@ -159,8 +159,13 @@ def vehicle_step_radius(system, dt: float) -> tuple[float, float, float]:
     beta = VEHICLE_BETA[system.scenario.track.vehicle_scheme]
     M, C, K = vehicle_on_rigid_rails(system)
     radius, bound, omega = 0.0, 1.0, 0.0
+    seen = set()  # the cars of a train are alike: each distinct car's matrices once
     for dofs in _groups(M, C, K):
         g = np.ix_(dofs, dofs)
+        key = (len(dofs), M[g].tobytes(), C[g].tobytes(), K[g].tobytes())
+        if key in seen:
+            continue
+        seen.add(key)
         lam = np.linalg.eigvals(amplification(M[g], C[g], K[g], dt, beta))
         radius = max(radius, float(np.abs(lam).max()))
         stiffness, damping = np.linalg.solve(M[g], K[g]), np.linalg.solve(M[g], C[g])
