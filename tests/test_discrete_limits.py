@@ -6,7 +6,7 @@
   wheels behind the bridge stand on rigid ground as there. Measured: car body bounce 0.07 %,
   girder mid-span 0.013 % (right) and 0.0006 % (left) from the TBI model with 32 modes.
 * With the paper's track layers, 30 m of track on embankment each side (smooth rails):
-  measured car body bounce +1.8 % (+0.46 mm), girders -0.4 %. The car body stands on the
+  measured car body bounce +1.8 % (+0.46 mm), girders -0.5 %. The car body stands on the
   flexible approach 0.62 mm lower than on the paper's rigid one (the local track deflection
   under its wheels, which the paper's 4 sine modes of the span do not capture), more than
   the car body's difference; the girders carry the same train through a softer, spread
@@ -82,7 +82,7 @@ def test_the_paper_track_layers_agree_on_car_body_and_girders_as_far_as_the_loca
     assert 0 < difference < local  # measured 0.46 mm (+1.8 %)
     assert ours["car0.bounce.acc"] == pytest.approx(theirs["car0.bounce.acc"], rel=0.02)
     for girder in ("bridge.right.mid", "bridge.left.mid"):
-        assert ours[girder] == pytest.approx(theirs[girder], rel=0.01)  # measured -0.4 %
+        assert ours[girder] == pytest.approx(theirs[girder], rel=0.01)  # measured -0.50 %
 
 
 def test_the_contact_forces_stay_compressive_where_the_paper_model_goes_tensile(ttbis):

@@ -571,12 +571,24 @@ def _newmark_rows(b, y, v, acc, inertia, damping, lo, hi, h, coef):
     ``coef`` from :func:`newmark_coefficients`; the next step's inertia and damping
     arguments are those of the same step (the vehicle's rows, which never change step).
     """
-    p0, p1, p2, q0, q1, q2 = coef[0], coef[1], coef[2], coef[3], coef[4], coef[5]
+    p0, p1, p2 = coef[0], coef[1], coef[2]
     for i in range(lo, hi):
         a_new = p0 * (b[i] - y[i]) - p1 * v[i] - p2 * acc[i]
         v[i] += 0.5 * h * (acc[i] + a_new)
         acc[i] = a_new
         y[i] = b[i]
+    _newmark_arguments(y, v, acc, inertia, damping, lo, hi, coef)
+
+
+@njit(cache=True)
+def _newmark_arguments(y, v, acc, inertia, damping, lo, hi, coef):
+    """Rows ``lo..hi-1``: the next step's inertia and damping arguments, any ``beta``.
+
+    ``inertia = p0 y + p1 v + p2 a`` and ``damping = q0 y + q1 v + q2 a``, ``coef`` from
+    :func:`newmark_coefficients`.
+    """
+    p0, p1, p2, q0, q1, q2 = coef[0], coef[1], coef[2], coef[3], coef[4], coef[5]
+    for i in range(lo, hi):
         inertia[i] = p0 * y[i] + p1 * v[i] + p2 * acc[i]
         damping[i] = q0 * y[i] + q1 * v[i] + q2 * acc[i]
 
@@ -1062,9 +1074,7 @@ def run(
     inertia = a0 * y + a2 * v + acc
     damping = a1 * y + v
     vehicle_coef = newmark_coefficients(dt, ops.vehicle_beta)
-    p, q = vehicle_coef[:3], vehicle_coef[3:]
-    inertia[nl:] = p[0] * y[nl:] + p[1] * v[nl:] + p[2] * acc[nl:]
-    damping[nl:] = q[0] * y[nl:] + q[1] * v[nl:] + q[2] * acc[nl:]
+    _newmark_arguments(y, v, acc, inertia, damping, nl, n, vehicle_coef)  # the vehicle's
     xy = np.empty((ops.products.pairs, 4))
     _pair_up(inertia, damping, xy)
     scratch = np.empty(nl)
