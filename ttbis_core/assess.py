@@ -17,7 +17,16 @@ Three models (``model``):
   an unsprung and a sprung mass), every train and speed through :func:`ttbis_core.sweep.sweep`
   (all cores or Dask, with a progress bar);
 * ``3d``: the case's own 3-D train of 31-DOF cars (its vehicle data; ``trains`` is not used),
-  through the same sweep.
+  through the same sweep;
+* ``moving-force-track``: the axle loads as moving forces on a case's discrete track and
+  finite-element girders (``track.model = "discrete"``, e.g. ``viaduct-hslm``), through the
+  sweep; ``interaction`` and ``3d`` run there too. Each run lasts until the last axle has left
+  the last span; the deck is the largest of both girders' mid-spans over every span; its
+  acceleration is low-passed at the EN 1990 A2 limit in each run
+  (:mod:`ttbis_core.deck_acceleration`); the static deflection of the dynamic factor comes
+  from the line's influence lines (:mod:`ttbis_core.line.influence`).
+
+Continuous girders are refused (neither their modes nor their f3 are computed).
 
 Damping: EN 1991-2 Table 6.6 for the span and ``material``, plus the additional damping of
 Eq. (6.13) for moving forces below 30 m, unless the user gives ``bridge.damping``. Frequency
@@ -35,7 +44,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from . import eurocode, load_trains, moving_loads
+from . import deck_acceleration, eurocode, load_trains, moving_loads
 from .assess_plot import envelope_plot
 from .cases import load_case, with_overrides
 from .errors import ParameterError
@@ -45,7 +54,7 @@ from .sweep import parse_grid_spec
 from .sweep import sweep as run_sweep
 
 #: the models of :func:`assess`
-MODELS = ("moving-force", "interaction", "3d")
+MODELS = ("moving-force", "moving-force-track", "interaction", "3d")
 #: the main columns of the envelope
 DEFLECTION, ACCELERATION = "peak.bridge.mid", "peak.bridge.mid.acc"
 CAR_BODY = "peak.car_body.acc"
@@ -53,7 +62,12 @@ _MAX_MODES = 200  # modes looked at when counting those up to the frequency limi
 _DAMPING_KEYS = ("bridge.damping", "bridge.right.damping", "bridge.left.damping")
 # outputs kept from a sweep: the deck's (one span, or each girder) and the car bodies'
 _DECK = {"single-span": ["bridge.mid", "bridge.mid.acc"], "two-beams": ["bridge.*.mid*"]}
-_BODIES = {"interaction": "sprung*.bounce.acc", "3d": "car*.bounce.acc"}
+_BODIES = {"interaction": "sprung*.bounce.acc", "3d": "car*.bounce.acc", "moving-force-track": ""}
+# the discrete track's deck: each girder's mid-span of every span, its accelerations low-passed
+_FE_DECK = ["bridge.*.mid", "bridge.*.span*.mid", "bridge.*.mid.acc", "deck.*"]
+_FE_DEFLECTION = r"^peak\.bridge\.\w+\.(span\d+\.)?mid$"
+#: the finite-element deck's largest acceleration before the EN 1990 A2 low-pass
+UNFILTERED = "peak.bridge.mid.acc.unfiltered"
 
 
 @dataclass(frozen=True, eq=False)
@@ -350,6 +364,103 @@ def _swept(scenario, names, speeds, model, map, progress):
     return _envelope_of(table, model, scenario)
 
 
+def _on_track(scenario) -> bool:
+    """Whether the case runs on the discrete track (``track.model = "discrete"``)."""
+    from .coupled import applies
+
+    return applies(scenario)
+
+
+def _refuse_continuous(scenario):
+    """Continuous girders are not assessed: neither their modes nor their f3 are computed."""
+    bridge = scenario.bridge
+    if getattr(bridge, "continuous", False) and getattr(bridge, "spans", 1) > 1:
+        raise ParameterError(
+            "bridge.continuous = true: assess takes simply supported spans (the exact modal "
+            "solution is of a simply supported span, and the EN 1990 A2 frequency range of "
+            "continuous spans needs their f3, which it does not compute); run the passages "
+            "with sweep and give the frequency limit to "
+            "ttbis_core.deck_acceleration.deck_acceleration_peaks"
+        )
+
+
+def _track_swept(scenario, names, speeds, model, tail, map, progress):
+    """Every train and speed on the case's discrete track and finite-element girders.
+
+    Each run lasts until ``tail`` after the last axle has left the last span (the case's own
+    ``after_exit`` if it has one); the deck's accelerations are low-passed at the EN 1990 A2
+    limit in each run (the sweep's ``deck.*`` outputs).
+    """
+    wanted = "train" if model == "3d" else "load-train"
+    if kind_of(scenario.vehicle) != wanted:
+        raise ParameterError(
+            f"the {model} model needs a case whose vehicle is a {wanted.replace('-', ' ')} "
+            f'([vehicle] kind = "{wanted}", e.g. --case '
+            f"{'discrete' if model == '3d' else 'viaduct-hslm'})"
+        )
+    changes = {"after_exit": scenario.after_exit if scenario.after_exit > 0 else tail}
+    grid = {"speed": list(speeds)}
+    if model != "3d":
+        changes["vehicle.model"] = "interaction" if model == "interaction" else "moving-force"
+        grid = {"train": names, **grid}
+    scenario = with_overrides(scenario, changes)
+    outputs = _FE_DECK + ([_BODIES[model]] if _BODIES[model] else [])
+    table = run_sweep(scenario, grid, map=map, outputs=outputs, progress=progress)
+    failed = table[table["status"] != "ok"]
+    if len(failed) == len(table):
+        raise ParameterError(f"every run failed; first: {failed['status'].iloc[0]}")
+    out = pd.DataFrame(index=table.index)
+    out["train"] = table["train"] if "train" in table else f"3-D cars ({scenario.case})"
+    out["speed_kmh"] = table["speed"].astype(float) * 3.6
+    out["speed"] = table["speed"].astype(float)
+    out[DEFLECTION] = _largest(table, _FE_DEFLECTION)
+    out[ACCELERATION] = _largest(table, r"^peak\.deck\.bridge\..+\.acc$")
+    out[UNFILTERED] = _largest(table, r"^peak\.bridge\.\w+\.(span\d+\.)?mid\.acc$")
+    if model != "moving-force-track":
+        bodies = (
+            r"^peak\.sprung\d+\.bounce\.acc$"
+            if model == "interaction"
+            else r"^peak\.car\d+\.bounce\.acc$"
+        )
+        out[CAR_BODY] = _largest(table, bodies)
+    out["status"] = table["status"].to_numpy()
+    out["warnings"] = table["warnings"].to_numpy() if "warnings" in table else ""
+    return out.reset_index(drop=True)
+
+
+def _track_static(scenario, trains):
+    """Each train's largest static deflection of the discrete line's girders at mid-span.
+
+    Over both girders and every span, from the line's influence lines
+    (:func:`ttbis_core.line.influence.static_peak`: each axle half on each rail, through the
+    rails, pads, sleepers and ballast, as the dynamic runs load them).
+    """
+    from .line import build_line
+    from .line.influence import static_peak
+    from .registry import model_part
+
+    line = build_line(model_part(scenario).line_spec(scenario))
+    spans = scenario.bridge.spans
+    probes = [
+        f"bridge.{side}.span{j}.mid" for side in ("right", "left") for j in range(1, spans + 1)
+    ]
+    peaks = {
+        t.name: max(static_peak(line, probe, t.positions, t.loads) for probe in probes)
+        for t in trains
+    }
+    return pd.Series(peaks, dtype=float)
+
+
+def _track_range(scenario):
+    """The finite-element deck's frequency range: f1, f3 and the low-pass of the lowest girder."""
+    frequencies = deck_acceleration.bridge_frequencies(scenario)
+    limits = deck_acceleration.girder_limit(scenario)
+    side = min(frequencies, key=lambda k: frequencies[k][0])
+    fs = 1.0 / (scenario.dt * scenario.output_every)
+    lowpass = deck_acceleration.design(max(limits.values()), fs)
+    return frequencies[side], max(limits.values()), lowpass.describe()
+
+
 def _largest(table, pattern):
     """Row-wise largest of the peak columns matching ``pattern`` (regex), NaN if none."""
     cols = table.filter(regex=pattern).columns
@@ -393,7 +504,9 @@ def _governing(envelope):
 
 def _checks(envelope, static, length, track, acc, trains):
     deck = envelope.filter(regex=r"^peak\.bridge\.\w+\.acc$").max(axis=1).max()
-    checks = [eurocode.acceleration_check(deck, track, acc["limit"], acc["modes"])]
+    checks = [
+        eurocode.acceleration_check(deck, track, acc["limit"], acc["modes"], acc.get("lowpass"))
+    ]
     checks.append(eurocode.deflection_check(envelope[DEFLECTION].max(), length))
     car = envelope[CAR_BODY].max() if CAR_BODY in envelope else math.nan
     checks.append(eurocode.comfort_check(None if math.isnan(car) else car))
@@ -447,7 +560,8 @@ def assess(
         ``{name: value}`` for the case (as ``--set``). ``bridge.damping`` there is taken as
         the user's damping instead of the code's.
     model : str
-        ``moving-force`` (exact, fast), ``interaction`` or ``3d`` (see the module).
+        ``moving-force`` (exact, fast), ``moving-force-track`` (on a discrete-track case),
+        ``interaction`` or ``3d`` (see the module).
     line_speed : float, optional
         km/h: the speeds then go up to 1.2 x it.
     material : str
@@ -479,17 +593,48 @@ def assess(
     v_kmh = speeds_kmh(speeds, line_speed)
     names = train_names(trains) if model != "3d" else []
     scenario = load_case(case, overrides)
-    zeta, damping_note = _damping(scenario, overrides, material, model == "moving-force")
+    _refuse_continuous(scenario)
+    on_track = _on_track(scenario)
+    if model == "moving-force-track" and not on_track:
+        raise ParameterError(
+            "model 'moving-force-track' runs the moving forces on a case's discrete track "
+            "(track.model = 'discrete', e.g. --case viaduct-hslm); this case has none: use "
+            "'moving-force'"
+        )
+    moving_forces = model in ("moving-force", "moving-force-track")
+    zeta, damping_note = _damping(scenario, overrides, material, moving_forces)
     scenario = _with_damping(scenario, zeta)
     girders = _girders(scenario.bridge)
     acc_modes, f_limit, freqs = _modes(girders)
     length = scenario.bridge.length
     trains_ = [load_trains.get(n, span=length) for n in names]
-    notes = []
-    if model == "moving-force":
+    notes, lowpass = [], None
+    tail = scenario.after_exit if scenario.after_exit > 0 else 2 / freqs[0]
+    if on_track and model != "moving-force":
+        (f1, f3), f_limit, lowpass = _track_range(scenario)
+        freqs, acc_modes = np.array([f1, f3]), 0
+        envelope = _track_swept(scenario, names, v_kmh / 3.6, model, tail, map, progress)
+        spans = scenario.bridge.spans
+        notes.append(
+            f"the case's discrete track and finite-element girders ({spans} simply supported "
+            f"span(s) of {length:g} m), time-integrated; each run lasts until {tail:.3g} s after "
+            "the last axle has left the last span; deflection and acceleration the largest "
+            "of both girders' mid-spans over every span; the girders' Rayleigh damping has "
+            "the ratio at f1 and at the line's girder_f2"
+        )
+        notes.append(
+            f"deck acceleration low-passed at {f_limit:.1f} Hz ({lowpass}); "
+            f"{UNFILTERED} is before the filter"
+        )
+        if model != "3d":
+            notes.append(
+                "static deflection from the line's influence lines, each axle half on each "
+                "rail through the track, as in the runs"
+            )
+        static = _track_static(scenario, trains_) if model != "3d" else pd.Series(dtype=float)
+    elif model == "moving-force":
         modes = max(scenario.bridge.modes, acc_modes)
         girders = {k: (replace(g, modes=modes), share) for k, (g, share) in girders.items()}
-        tail = scenario.after_exit if scenario.after_exit > 0 else 2 / freqs[0]
         envelope = _fast(girders, trains_, v_kmh / 3.6, acc_modes, tail)
         notes.append(
             f"exact modal solution, {modes} modes for the deflection, the first "
@@ -498,6 +643,12 @@ def assess(
         )
         if len(girders) > 1:
             notes.append("each girder under half of every axle, the track ignored")
+        if on_track:
+            notes.append(
+                "the case's discrete track is not used: one bare simply supported span (each "
+                f"of the {getattr(scenario.bridge, 'spans', 1)} spans alike under moving "
+                "forces); model 'moving-force-track' runs them on the track"
+            )
     else:
         if kind_of(scenario.bridge) == "single-span":
             scenario = with_overrides(scenario, {"modes": acc_modes})
@@ -511,8 +662,9 @@ def assess(
             "EN 1991-2 6.4.6.1.1 asks for HSLM-B below 7 m; its curves N(L), d(L) (Fig. 6.12) "
             "are not in the data, so it was not run"
         )
-    static = _static(girders, trains_, envelope)
-    acc = {"limit": f_limit, "modes": acc_modes}
+    if not on_track or model == "moving-force":
+        static = _static(girders, trains_, envelope)
+    acc = {"limit": f_limit, "modes": acc_modes, "lowpass": lowpass}
     checks = _checks(envelope, static, length, track, acc, trains_)
     info = {
         "case": str(case),
@@ -524,6 +676,7 @@ def assess(
         "frequencies": [float(f) for f in freqs[:acc_modes]],
         "acc_modes": acc_modes,
         "frequency_limit": f_limit,
+        "lowpass": lowpass,
         "damping": zeta if zeta is not None else next(iter(girders.values()))[0].damping,
         "damping_note": damping_note,
         "track": track,
@@ -544,6 +697,14 @@ def _fmt(value, unit=""):
     return str(value)
 
 
+def _range_line(i):
+    """The summary's line on the frequency range: modes counted, or the low-pass."""
+    head = f"- frequency range: max(30 Hz, 1.5 f1, f3) = {i['frequency_limit']:.1f} Hz"
+    if i.get("lowpass"):
+        return f"{head}, the deck acceleration low-passed there (the range is unverified)"
+    return f"{head}, {i['acc_modes']} modes counted (no low-pass filter; the range is unverified)"
+
+
 def _summary(a: Assessment) -> str:
     i = a.info
     lines = [
@@ -556,8 +717,7 @@ def _summary(a: Assessment) -> str:
         )
         + f"; f1 = {i['f1']:.3f} Hz (lowest)",
         f"- damping {100 * i['damping']:.3f} %: {i['damping_note']}",
-        f"- frequency range: modes up to max(30 Hz, 1.5 f1, f3) = {i['frequency_limit']:.1f} "
-        f"Hz, {i['acc_modes']} modes counted (no low-pass filter; the range is unverified)",
+        _range_line(i),
         f"- trains: {', '.join(i['trains'])}",
         f"- speeds: {i['speeds_kmh'][0]:g} to {i['speeds_kmh'][1]:g} km/h, "
         f"{i['speeds_kmh'][2]} speeds"

@@ -318,7 +318,9 @@ def hslm_covers(positions: np.ndarray, loads: np.ndarray) -> list[Check]:
     return checks
 
 
-def acceleration_check(peak: float, track: str, frequency: float, modes: int) -> Check:
+def acceleration_check(
+    peak: float, track: str, frequency: float, modes: int, lowpass: str | None = None
+) -> Check:
     """The peak deck acceleration against its limit.
 
     Parameters
@@ -330,17 +332,26 @@ def acceleration_check(peak: float, track: str, frequency: float, modes: int) ->
     frequency : float
         The frequency range's upper end (Hz), for the note.
     modes : int
-        The modes counted, for the note.
+        The modes counted, for the note (a modal solution).
+    lowpass : str, optional
+        The low-pass filter that set the frequency range instead (a finite-element deck,
+        :mod:`ttbis_core.deck_acceleration`), for the note.
 
     Returns
     -------
     Check
         Clause EN 1990 A2.4.4.2.1(4), corroborated.
     """
-    note = (
-        f"modes up to max(30 Hz, 1.5 f1, f3) = {frequency:.1f} Hz counted ({modes} modes; "
-        "frequency range unverified); no low-pass filter"
-    )
+    if lowpass is None:
+        note = (
+            f"modes up to max(30 Hz, 1.5 f1, f3) = {frequency:.1f} Hz counted ({modes} modes; "
+            "frequency range unverified); no low-pass filter"
+        )
+    else:
+        note = (
+            f"low-passed at max(30 Hz, 1.5 f1, f3) = {frequency:.1f} Hz (frequency range "
+            f"unverified): {lowpass}"
+        )
     limit = acceleration_limit(track)
     return Check(
         f"peak deck acceleration ({track} track)",

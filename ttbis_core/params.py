@@ -1220,7 +1220,8 @@ class Scenario(Params):
         "s",
         "nonnegative",
         doc="if > 0: the run lasts until after_exit after the last axle has left the bridge "
-        "(duration = (span + train length) / speed + after_exit); 0: it lasts duration",
+        "(duration = (spans x span + train length + the discrete track's start on the "
+        "approach) / speed + after_exit); 0: it lasts duration",
         default=0.0,
         typical=(0.0, 60.0),
     )
@@ -1245,7 +1246,7 @@ class Scenario(Params):
         check_needs(self)
         if self.after_exit > 0:
             train = part_of(self.vehicle).length_on(self.vehicle, self.bridge)
-            exit_time = (self.bridge.length + train) / self.speed
+            exit_time = _exit_distance(self, train) / self.speed
             object.__setattr__(self, "duration", exit_time + self.after_exit)
 
     @property
@@ -1254,6 +1255,23 @@ class Scenario(Params):
         from .registry import part_of
 
         return part_of(self.vehicle).is_3d
+
+
+def _exit_distance(scenario: Scenario, train: float) -> float:
+    """How far the first axle travels from ``t = 0`` until the last has left the bridge (m).
+
+    Every span counts (``bridge.spans`` of ``bridge.length``). The paper's model starts the
+    first axle at the bridge entrance; the discrete track starts it on the approach
+    (:func:`ttbis_core.coupled.system.start_position`), that much farther from the exit.
+    """
+    bridge = scenario.bridge
+    end = bridge.length * getattr(bridge, "spans", 1)
+    if scenario.track is not None and getattr(scenario.track, "model", "paper") == "discrete":
+        from .coupled.system import START_MARGIN
+
+        start = min(0.0, -scenario.track.approach + START_MARGIN + train)
+        return end + train - start
+    return end + train
 
 
 def field_info(obj: object, name: str) -> dict[str, object]:

@@ -57,8 +57,10 @@ def sweep(
         Result columns to report, as names or :mod:`fnmatch` patterns (``"car0.*"``).
         Default: every column of the result. Patterns starting with ``index.``
         (``"index.*"``, ``"index.N_MV.*"``) add the running quality indices of
-        :meth:`ttbis_core.Result.indices` as ``index.<name>.<position>`` columns (such runs
-        keep their history while they run).
+        :meth:`ttbis_core.Result.indices` as ``index.<name>.<position>`` columns; patterns
+        starting with ``deck.`` (``"deck.*"``) add each deck acceleration low-passed at the
+        EN 1990 A2 frequency limit (:mod:`ttbis_core.deck_acceleration`) as
+        ``peak.deck.<channel>`` (such runs keep their history while they run).
     progress : bool, optional
         Show a progress bar (runs done, rate, time left). Default True.
     store : str or path-like, optional

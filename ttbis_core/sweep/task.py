@@ -16,15 +16,19 @@ from typing import NamedTuple
 import numpy as np
 import pandas as pd
 
+from ..deck_acceleration import deck_acceleration_peaks
 from ..errors import TTBISError
 from ..indices import flat
 from ..simulate import simulate
 
-__all__ = ["DIED", "Outcome", "died", "error_status", "failed", "quiet_worker", "run_one"]
+__all__ = ["DECK", "DIED", "Outcome", "died", "error_status", "failed", "quiet_worker", "run_one"]
 
 DIED = "error: worker died"
 #: the prefix of the running quality indices among an outcome's columns (see ``ttbis_core.indices``)
 INDEX = "index."
+#: the prefix of the deck accelerations low-passed at the EN 1990 A2 frequency limit
+#: (:func:`ttbis_core.deck_acceleration.deck_acceleration_peaks`), ``deck.<channel>``
+DECK = "deck."
 
 
 class Outcome(NamedTuple):
@@ -131,10 +135,15 @@ def quiet_worker() -> None:
 def _attempt(scenario, patterns, history_points):
     """Simulate and summarise; a run that raises gives an error outcome."""
     try:
-        wants = _wants_indices(patterns)
-        result = simulate(scenario, history=history_points > 0 or wants)
+        wants, deck = _wants(patterns, INDEX), _wants(patterns, DECK)
+        result = simulate(scenario, history=history_points > 0 or wants or deck)
         outcome = _summarise(result, patterns, history_points)
-        return _with_indices(outcome, result, patterns) if wants else outcome
+        if wants:
+            outcome = _with_values(outcome, INDEX, flat(result.indices()), patterns)
+        if deck:
+            filtered = deck_acceleration_peaks(result)["filtered_peak"]
+            outcome = _with_values(outcome, DECK, filtered.to_dict(), patterns)
+        return outcome
     except Exception as exc:  # a failed run is a result, the sweep goes on
         return failed(error_status(exc))
 
@@ -160,14 +169,16 @@ def _summarise(result, patterns, history_points):
     )
 
 
-def _wants_indices(patterns):
-    """Whether a pattern asks for the running quality indices (``index.*``)."""
-    return patterns is not None and any(p.startswith(INDEX) for p in patterns)
+def _wants(patterns, prefix):
+    """Whether a pattern asks for the values of ``prefix``: the running quality indices
+    (``index.*``) or the filtered deck accelerations (``deck.*``)."""
+    return patterns is not None and any(p.startswith(prefix) for p in patterns)
 
 
-def _with_indices(outcome, result, patterns):
-    """The outcome with the selected indices of the run as ``index.<name>`` columns (no time)."""
-    values = {INDEX + k: v for k, v in flat(result.indices()).items()}
+def _with_values(outcome, prefix, values, patterns):
+    """The outcome with the selected ``values`` of the run as ``<prefix><name>`` columns (no
+    time): the indices (``index.``) or the filtered deck accelerations (``deck.``)."""
+    values = {prefix + k: v for k, v in values.items()}
     names = tuple(n for n in values if _selected(n, patterns))
     return outcome._replace(
         columns=outcome.columns + names,
