@@ -1257,6 +1257,11 @@ class Scenario(Params):
         return part_of(self.vehicle).is_3d
 
 
+#: the discrete track's train starts with its last axle this far past the start of the line
+#: (m; :func:`ttbis_core.coupled.system.start_position`)
+START_MARGIN = 5.0
+
+
 def _exit_distance(scenario: Scenario, train: float) -> float:
     """How far the first axle travels from ``t = 0`` until the last has left the bridge (m).
 
@@ -1267,8 +1272,6 @@ def _exit_distance(scenario: Scenario, train: float) -> float:
     bridge = scenario.bridge
     end = bridge.length * getattr(bridge, "spans", 1)
     if scenario.track is not None and getattr(scenario.track, "model", "paper") == "discrete":
-        from .coupled.system import START_MARGIN
-
         start = min(0.0, -scenario.track.approach + START_MARGIN + train)
         return end + train - start
     return end + train

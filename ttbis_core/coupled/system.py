@@ -56,7 +56,7 @@ from ..cache import nbytes
 from ..errors import ParameterError
 from ..layouts import Probes, Profile
 from ..model import Channel, acceleration_of, assemble, hertz_arrays, uses_hertz
-from ..params import VEHICLE_BETA
+from ..params import START_MARGIN, VEHICLE_BETA
 from ..registry import model_part
 from ..vehicles import SIDES, train_length
 from . import band
@@ -81,8 +81,6 @@ if TYPE_CHECKING:
 #: rail.right.mid.acc off by 15 % of its peak at dt = 2e-4 s and still 9 % at 1e-4 s against
 #: 5e-5 s), so they are not reported.
 ACCELERATIONS = ("bridge",)
-#: the train starts with its last axle this far past the start of the line (m)
-START_MARGIN = 5.0
 #: entries of the line's inverse below this fraction of the diagonal are dropped (window).
 #: Measured: a column decays about 30 times per 8 DOFs down to about 1e-14, then slowly (the
 #: rounding of its solve): 1e-14 took 104 DOFs (case discrete), 1e-12 66, 1e-10 58; every
