@@ -63,6 +63,11 @@ _DAMPING_KEYS = ("bridge.damping", "bridge.right.damping", "bridge.left.damping"
 # outputs kept from a sweep: the deck's (one span, or each girder) and the car bodies'
 _DECK = {"single-span": ["bridge.mid", "bridge.mid.acc"], "two-beams": ["bridge.*.mid*"]}
 _BODIES = {"interaction": "sprung*.bounce.acc", "3d": "car*.bounce.acc", "moving-force-track": ""}
+# their peak columns in a sweep's table
+_BODY_PEAKS = {
+    "interaction": r"^peak\.sprung\d+\.bounce\.acc$",
+    "3d": r"^peak\.car\d+\.bounce\.acc$",
+}
 # the discrete track's deck: each girder's mid-span of every span, its accelerations low-passed
 _FE_DECK = ["bridge.*.mid", "bridge.*.span*.mid", "bridge.*.mid.acc", "deck.*"]
 _FE_DEFLECTION = r"^peak\.bridge\.\w+\.(span\d+\.)?mid$"
@@ -358,9 +363,7 @@ def _swept(scenario, names, speeds, model, map, progress):
         grid = {"speed": list(speeds)}
     outputs = [*_DECK[kind_of(scenario.bridge)], _BODIES[model]]
     table = run_sweep(scenario, grid, map=map, outputs=outputs, progress=progress)
-    failed = table[table["status"] != "ok"]
-    if len(failed) == len(table):
-        raise ParameterError(f"every run failed; first: {failed['status'].iloc[0]}")
+    _refuse_all_failed(table)
     return _envelope_of(table, model, scenario)
 
 
@@ -406,26 +409,14 @@ def _track_swept(scenario, names, speeds, model, tail, map, progress):
     scenario = with_overrides(scenario, changes)
     outputs = _FE_DECK + ([_BODIES[model]] if _BODIES[model] else [])
     table = run_sweep(scenario, grid, map=map, outputs=outputs, progress=progress)
-    failed = table[table["status"] != "ok"]
-    if len(failed) == len(table):
-        raise ParameterError(f"every run failed; first: {failed['status'].iloc[0]}")
-    out = pd.DataFrame(index=table.index)
-    out["train"] = table["train"] if "train" in table else f"3-D cars ({scenario.case})"
-    out["speed_kmh"] = table["speed"].astype(float) * 3.6
-    out["speed"] = table["speed"].astype(float)
+    _refuse_all_failed(table)
+    out = _runs(table, scenario)
     out[DEFLECTION] = _largest(table, _FE_DEFLECTION)
     out[ACCELERATION] = _largest(table, r"^peak\.deck\.bridge\..+\.acc$")
     out[UNFILTERED] = _largest(table, r"^peak\.bridge\.\w+\.(span\d+\.)?mid\.acc$")
-    if model != "moving-force-track":
-        bodies = (
-            r"^peak\.sprung\d+\.bounce\.acc$"
-            if model == "interaction"
-            else r"^peak\.car\d+\.bounce\.acc$"
-        )
-        out[CAR_BODY] = _largest(table, bodies)
-    out["status"] = table["status"].to_numpy()
-    out["warnings"] = table["warnings"].to_numpy() if "warnings" in table else ""
-    return out.reset_index(drop=True)
+    if model in _BODY_PEAKS:
+        out[CAR_BODY] = _largest(table, _BODY_PEAKS[model])
+    return _with_status(out, table)
 
 
 def _track_static(scenario, trains):
@@ -467,22 +458,40 @@ def _largest(table, pattern):
     return table[cols].max(axis=1) if len(cols) else pd.Series(np.nan, index=table.index)
 
 
-def _envelope_of(table, model, scenario):
+def _refuse_all_failed(table):
+    """Stop when no run of the sweep gave values (one failed run keeps the others')."""
+    failed = table[table["status"] != "ok"]
+    if len(failed) == len(table):
+        raise ParameterError(f"every run failed; first: {failed['status'].iloc[0]}")
+
+
+def _runs(table, scenario):
+    """The envelope's first columns from a sweep's table: train, speed in km/h and m/s."""
     out = pd.DataFrame(index=table.index)
     out["train"] = table["train"] if "train" in table else f"3-D cars ({scenario.case})"
     out["speed_kmh"] = table["speed"].astype(float) * 3.6
     out["speed"] = table["speed"].astype(float)
-    if model == "interaction":
-        out[DEFLECTION] = table["peak.bridge.mid"]
-        out[ACCELERATION] = table["peak.bridge.mid.acc"]
-        out[CAR_BODY] = _largest(table, r"^peak\.sprung\d+\.bounce\.acc$")
-    else:
-        out[DEFLECTION] = _largest(table, r"^peak\.bridge\.(\w+\.)?mid$")  # one or two girders
-        out[ACCELERATION] = _largest(table, r"^peak\.bridge\.(\w+\.)?mid\.acc$")
-        out[CAR_BODY] = _largest(table, r"^peak\.car\d+\.bounce\.acc$")
+    return out
+
+
+def _with_status(out, table):
+    """The envelope with each run's status and warnings as its last columns."""
     out["status"] = table["status"].to_numpy()
     out["warnings"] = table["warnings"].to_numpy() if "warnings" in table else ""
     return out.reset_index(drop=True)
+
+
+def _envelope_of(table, model, scenario):
+    out = _runs(table, scenario)
+    if model == "interaction":
+        out[DEFLECTION] = table["peak.bridge.mid"]
+        out[ACCELERATION] = table["peak.bridge.mid.acc"]
+        out[CAR_BODY] = _largest(table, _BODY_PEAKS["interaction"])
+    else:
+        out[DEFLECTION] = _largest(table, r"^peak\.bridge\.(\w+\.)?mid$")  # one or two girders
+        out[ACCELERATION] = _largest(table, r"^peak\.bridge\.(\w+\.)?mid\.acc$")
+        out[CAR_BODY] = _largest(table, _BODY_PEAKS["3d"])
+    return _with_status(out, table)
 
 
 def _governing(envelope):
