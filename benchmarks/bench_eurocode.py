@@ -11,7 +11,11 @@ passages) over the ``hslm`` case's span (20 m, f1 = 5 Hz, modes up to max(30 Hz,
 * the interaction model (``hslm`` case, ``vehicle.model = interaction``) and the 3-D cars
   (``hslm-3d`` case, if present): a sample of passages through the sweep, serially, the time
   per passage, and the envelope's time estimated as 770 passages on all cores (``--full`` runs
-  the whole envelope instead).
+  the whole envelope instead);
+* moving forces on the discrete track of the ``viaduct-hslm`` case (5 x 25 m, 100 m of
+  approach each side; ``assess --model moving-force-track``): HSLM-A1 and A10 at a sample of
+  speeds, serially, at assess's own step (``assess.FORCE_STEPS`` per period of the frequency
+  limit) and at the track's 1e-4 s, and the 770-passage envelope estimated on all cores.
 
 Run as ``python benchmarks/bench_eurocode.py [--repeat 5] [--sample 6] [--cars 8] [--full]``.
 """
@@ -84,6 +88,36 @@ def sampled(case, overrides, grid_name, sample, full):
     return per_run, per_run * runs / (os.cpu_count() or 1)
 
 
+def on_the_track(sample):
+    """Seconds per passage of moving forces on the viaduct's track: own step, then 1e-4 s."""
+    speeds = ",".join(
+        f"{v:g}" for v in SPEEDS_KMH[np.linspace(0, len(SPEEDS_KMH) - 1, sample).astype(int)]
+    )
+    out = []
+    for overrides in ({}, {"dt": 1e-4, "output_every": 10}):
+        assess(
+            "viaduct-hslm",
+            "HSLM-A1",
+            "300",
+            overrides,
+            model="moving-force-track",
+            map=1,
+            progress=False,
+        )
+        start = time.perf_counter()
+        a = assess(
+            "viaduct-hslm",
+            "HSLM-A1,HSLM-A10",
+            speeds,
+            overrides,
+            model="moving-force-track",
+            map=1,
+            progress=False,
+        )
+        out.append(((time.perf_counter() - start) / len(a.envelope), a.info["notes"][0]))
+    return out
+
+
 def main(argv=None):
     """Run the timings and print them."""
     args = parse_args(argv)
@@ -95,6 +129,15 @@ def main(argv=None):
         f"  governing: {top['train']} at {top['speed_kmh']:.0f} km/h, "
         f"{top['peak.bridge.mid.acc']:.3f} m/s^2, {1e3 * top['peak.bridge.mid']:.3f} mm"
     )
+    for (per_run, note), label in zip(
+        on_the_track(args.sample), ("own step", "1e-4 s"), strict=True
+    ):
+        envelope = per_run * len(SPEEDS_KMH) * 10 / (os.cpu_count() or 1)
+        print(
+            f"moving forces on the viaduct's track, {label}: {per_run:.2f} s per passage "
+            f"(serial, {2 * args.sample} sampled); 770 passages on {os.cpu_count()} cores: "
+            f"about {envelope:.0f} s (estimated); {note.split(':')[0]}"
+        )
     seconds, result = whole_assessment(args.repeat)
     print(f"assess (3 points, static, checks): best {seconds:.3f} s")
     cores = os.cpu_count() or 1

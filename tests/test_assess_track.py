@@ -10,12 +10,13 @@ run started at rest (the modal solution's bridge is at rest when the first axle 
 import numpy as np
 import pytest
 
-from ttbis_core import load_case, load_trains, moving_loads
-from ttbis_core.assess import ACCELERATION, CAR_BODY, DEFLECTION, UNFILTERED, assess
+from ttbis_core import deck_acceleration, load_case, load_trains, moving_loads
+from ttbis_core.assess import ACCELERATION, CAR_BODY, DEFLECTION, FORCE_STEPS, UNFILTERED, assess
 from ttbis_core.errors import ParameterError
 from ttbis_core.line import build_line
 from ttbis_core.line.influence import influence_line, static_peak
 from ttbis_core.params import Span
+from ttbis_core.reference_continuous import two_span_response
 from ttbis_core.registry import model_part
 
 #: the discrete track made stiff and massless over one bare span: the modal solution's beam
@@ -78,6 +79,20 @@ def test_a_trains_static_deflection_on_the_bare_span_is_the_beams():
     assert ours < beam
 
 
+def test_the_static_peak_is_the_largest_of_the_exact_influence_line_on_a_dense_grid():
+    # the search reads a table first, then the exact influence line: against a brute-force
+    # maximum over every position of the train 2 mm apart, read exactly
+    _, line = _line({"bridge.spans": 2, "track.approach": 10.0})
+    positions, loads = np.array([0.0, 3.0, 16.5, 19.5]), np.array([1.7e5, 1.7e5, 1.9e5, 1.9e5])
+    probe = "bridge.left.span2.mid"
+    front = np.arange(line.x_nodes[0], line.x_nodes[-1] + positions[-1], 2e-3)
+    axles = front[:, None] - positions[None, :]
+    response = influence_line(line, probe, axles.ravel()).reshape(axles.shape) @ loads
+    dense = np.abs(response).max()
+    ours = static_peak(line, probe, positions, loads)
+    assert dense <= ours <= dense * (1 + 1e-6)
+
+
 def test_the_static_peak_refuses_axles_that_do_not_match_their_loads():
     _, line = _line(BARE)
     with pytest.raises(ParameterError, match="one value per axle"):
@@ -109,8 +124,9 @@ def bare():
 def test_moving_forces_on_a_bare_track_are_the_exact_modal_solution(bare):
     fe, modal = bare
     assert (fe.envelope["status"] == "ok").all()
-    # measured: deflection +0.45 % / 0.00 %, acceleration -0.12 % / -1.07 % (the girders'
-    # Rayleigh damping against the constant ratio, a filter against 3 modes counted)
+    # measured at assess's step: deflection +0.39 % / 0.00 %, acceleration -0.09 % / -0.79 %
+    # (at 1e-4 s: +0.44 % / 0.00 %, -0.12 % / -1.07 %; the girders' Rayleigh damping against
+    # the constant ratio, a filter against 3 modes counted)
     assert fe.envelope[DEFLECTION].to_numpy() == pytest.approx(
         modal.envelope[DEFLECTION].to_numpy(), rel=0.01
     )
@@ -134,6 +150,43 @@ def test_the_dynamic_factor_divides_by_the_lines_static_deflection(bare):
     assert "low-passed" in text and "influence lines" in text
 
 
+def test_moving_forces_take_a_step_of_the_frequency_limit_and_agree_with_the_fine_one():
+    # the default track, 2 spans: HSLM-A1 at its resonance (235 km/h) and off it (420 km/h),
+    # at assess's own step against the discrete track's general 1e-4 s; measured -0.04 % /
+    # -0.01 % (deflection) and -0.07 % / -0.22 % (low-passed acceleration)
+    spans = {"bridge.spans": 2, "track.approach": 20.0}
+    own, fine = (
+        assess(
+            "viaduct-hslm",
+            "HSLM-A1",
+            "235,420",
+            {**spans, **extra},
+            model="moving-force-track",
+            map=1,
+            progress=False,
+        )
+        for extra in ({}, {"dt": 1e-4, "output_every": 10})
+    )
+    f_limit = own.info["frequency_limit"]
+    assert any(f"1/{FORCE_STEPS} of the period of {f_limit:.1f} Hz" in n for n in own.info["notes"])
+    assert any("the user's" in n for n in fine.info["notes"])
+    for column, tolerance in ((DEFLECTION, 0.001), (ACCELERATION, 0.005)):
+        assert own.envelope[column].to_numpy() == pytest.approx(
+            fine.envelope[column].to_numpy(), rel=tolerance
+        )
+    assert (own.envelope["warnings"] == "").all()  # the coarse step is assess's own
+    coarse = assess(
+        "viaduct-hslm",
+        "HSLM-A1",
+        "420",
+        {**spans, "dt": 1e-3, "output_every": 1},
+        model="moving-force-track",
+        map=1,
+        progress=False,
+    )
+    assert "coarser than" in coarse.envelope["warnings"].iloc[0]  # the user's is warned of
+
+
 def test_the_interaction_model_runs_on_the_discrete_track(bare):
     a = assess("viaduct-hslm", "HSLM-A1", "300", BARE, model="interaction", map=1, progress=False)
     row, forces = a.envelope.iloc[0], bare[0].envelope.iloc[1]
@@ -146,7 +199,64 @@ def test_the_interaction_model_runs_on_the_discrete_track(bare):
     assert a.static["HSLM-A1"] == pytest.approx(bare[0].static["HSLM-A1"], rel=1e-12)
 
 
-def test_continuous_girders_and_a_case_without_the_track_are_refused():
+def _two_span_reference(scenario, train, speed, zeta, f_limit, fs):
+    """The largest mid-span deflection and low-passed acceleration of both girders, each
+    continuous over two spans under half of every axle, by the modal reference."""
+    L, deflection, acceleration = scenario.bridge.length, 0.0, 0.0
+    times = np.arange(0.0, (2 * L + train.positions[-1]) / speed + 0.55, 1.0 / fs)
+    for side in ("right", "left"):
+        g = getattr(scenario.bridge, side)
+        # the line's Rayleigh damping: zeta at f1 and at max(30 Hz, 1.5 f1, 9 f1)
+        f1 = np.pi / (2 * L**2) * np.sqrt(g.EI / g.mu)
+        w1, w2 = 2 * np.pi * f1, 2 * np.pi * max(30.0, 9 * f1)
+        w, a, _ = two_span_response(
+            L,
+            g.EI,
+            g.mu,
+            2 * zeta * w1 * w2 / (w1 + w2),
+            2 * zeta / (w1 + w2),
+            train.positions,
+            0.5 * train.loads,
+            speed,
+            [L / 2, 1.5 * L],
+            times,
+            modes=6,  # to 40 Hz: the filter's gain is 0.003 at the seventh (58 Hz)
+        )
+        low = deck_acceleration.design(f_limit, fs)
+        deflection = max(deflection, np.abs(w).max())
+        acceleration = max(acceleration, max(np.abs(low.apply(c)).max() for c in a.T))
+    return deflection, acceleration
+
+
+def test_continuous_girders_on_a_bare_track_are_the_two_span_modal_reference():
+    # two spans continuous over the middle support, against the exact modes of the
+    # continuous beam integrated by SciPy (ttbis_core.reference_continuous); measured at
+    # 235 / 300 km/h: deflection +0.02 % / -0.03 %, low-passed acceleration -0.17 % / +1.22 %
+    overrides = {**BARE, "bridge.spans": 2, "bridge.continuous": True}
+    a = assess(
+        "viaduct-hslm",
+        "HSLM-A1",
+        "235,300",
+        overrides,
+        model="moving-force-track",
+        map=1,
+        progress=False,
+    )
+    assert (a.envelope["status"] == "ok").all()
+    assert any("2 continuous span(s)" in n for n in a.info["notes"])
+    assert a.info["frequency_limit"] == 30.0  # f3 of the continuous girder: 14.5 Hz
+    scenario = load_case("viaduct-hslm", overrides)
+    train = load_trains.get("HSLM-A1", span=25.0)
+    fs = FORCE_STEPS * a.info["frequency_limit"]
+    for _, row in a.envelope.iterrows():
+        deflection, acceleration = _two_span_reference(
+            scenario, train, row["speed"], a.info["damping"], a.info["frequency_limit"], fs
+        )
+        assert row[DEFLECTION] == pytest.approx(deflection, rel=0.01)
+        assert row[ACCELERATION] == pytest.approx(acceleration, rel=0.02)
+
+
+def test_the_fast_path_refuses_continuous_girders_and_the_track_model_a_case_without_track():
     with pytest.raises(ParameterError, match="continuous"):
         assess("viaduct-hslm", "HSLM-A1", "300", {"bridge.continuous": True}, progress=False)
     with pytest.raises(ParameterError, match="discrete track"):

@@ -141,8 +141,36 @@ def test_the_limit_of_each_girder_of_the_viaduct():
     assert limits["right"] == pytest.approx(30.81, abs=0.01)
     paper = deck_acceleration.girder_limit(tt.load_case("discrete"))
     assert paper == {"right": 30.0, "left": 30.0}  # 50 m: f1 = 0.86 Hz, 30 Hz governs
-    with pytest.raises(ParameterError, match="continuous"):
-        deck_acceleration.girder_limit(tt.load_case("viaduct-hslm", {"bridge.continuous": True}))
+    # continuous over the 5 spans: f1 is the span's, f3 within the first cluster of 5 modes
+    # (below the clamped span's 2.267 f1), so 30 Hz governs
+    sc = tt.load_case("viaduct-hslm", {"bridge.continuous": True})
+    for side, (f1, f3) in deck_acceleration.bridge_frequencies(sc).items():
+        assert f1 == pytest.approx(_first_frequency(sc, side), rel=1e-6)
+        assert f1 < f3 < (4.730041 / np.pi) ** 2 * f1
+    assert deck_acceleration.girder_limit(sc) == {"right": 30.0, "left": 30.0}
+
+
+def test_continuous_girders_frequencies_against_the_closed_forms():
+    """One span: j^2 f1. Two equal spans: the span's f1 (antisymmetric), the propped
+    cantilever's (beta L = 3.9266023, symmetric), then the span's 4 f1. Five: the span's f1,
+    five modes below the clamped span's (beta L = 4.7300408), then 4 f1 again."""
+    span = np.pi / 2  # f1 of one span of unit length, EI and mu
+    one = deck_acceleration.continuous_frequencies(1, 1.0, 1.0, 1.0)
+    assert one / span == pytest.approx([1.0, 4.0, 9.0], rel=2e-5)
+    two = deck_acceleration.continuous_frequencies(2, 1.0, 1.0, 1.0, count=3)
+    assert two / span == pytest.approx([1.0, (3.9266023 / np.pi) ** 2, 4.0], rel=5e-6)
+    five = deck_acceleration.continuous_frequencies(5, 1.0, 1.0, 1.0, count=6) / span
+    assert five[0] == pytest.approx(1.0, rel=1e-6)
+    assert np.all(np.diff(five) > 0) and five[4] < (4.7300408 / np.pi) ** 2
+    assert five[5] == pytest.approx(4.0, rel=1e-5)
+    # scaling: f ~ sqrt(EI / mu) / L^2
+    scaled = deck_acceleration.continuous_frequencies(2, 25.0, 4e10, 1e4, count=3)
+    assert scaled == pytest.approx(two * np.sqrt(4e10 / 1e4) / 25.0**2, rel=1e-12)
+    for kwargs, match in (({"spans": 0}, "spans"), ({"count": 0}, "count")):
+        with pytest.raises(ParameterError, match=match):
+            deck_acceleration.continuous_frequencies(
+                **{"spans": 2, "length": 1.0, "EI": 1.0, "mu": 1.0, **kwargs}
+            )
 
 
 def test_a_single_span_run_is_filtered_at_its_own_limit():

@@ -46,6 +46,7 @@ LAYERS = [
         "reference_axles",
         "reference_track",
         "reference_coupled",
+        "reference_continuous",
         "paper",
         "report",
         "plotting",

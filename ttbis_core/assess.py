@@ -26,7 +26,13 @@ Three models (``model``):
   (:mod:`ttbis_core.deck_acceleration`); the static deflection of the dynamic factor comes
   from the line's influence lines (:mod:`ttbis_core.line.influence`).
 
-Continuous girders are refused (neither their modes nor their f3 are computed).
+Continuous girders are assessed on the discrete track (``moving-force-track``, ``interaction``,
+``3d``), with f1 and f3 from the eigen-analysis of the continuous girder
+(:func:`ttbis_core.deck_acceleration.continuous_frequencies`); the exact modal solution
+(``moving-force``) refuses them (its modes are a simply supported span's). Moving forces on
+the discrete track take a step of :data:`FORCE_STEPS` per period of the frequency limit
+(unless ``dt`` is given): the deck's channels converge there, 4 times faster than the track's
+own step.
 
 Damping: EN 1991-2 Table 6.6 for the span and ``material``, plus the additional damping of
 Eq. (6.13) for moving forces below 30 m, unless the user gives ``bridge.damping``. Frequency
@@ -36,7 +42,9 @@ range: the modes up to max(30 Hz, 1.5 f1, f3) are counted for the acceleration (
 from __future__ import annotations
 
 import math
+import re
 import time
+import warnings
 from collections.abc import Callable, Iterable, Mapping, Sequence
 from dataclasses import dataclass, field, replace
 from pathlib import Path
@@ -52,6 +60,7 @@ from .params import Span
 from .registry import kind_of
 from .sweep import parse_grid_spec
 from .sweep import sweep as run_sweep
+from .sweep.table import warn_runs
 
 #: the models of :func:`assess`
 MODELS = ("moving-force", "moving-force-track", "interaction", "3d")
@@ -73,6 +82,18 @@ _FE_DECK = ["bridge.*.mid", "bridge.*.span*.mid", "bridge.*.mid.acc", "deck.*"]
 _FE_DEFLECTION = r"^peak\.bridge\.\w+\.(span\d+\.)?mid$"
 #: the finite-element deck's largest acceleration before the EN 1990 A2 low-pass
 UNFILTERED = "peak.bridge.mid.acc.unfiltered"
+#: time steps per period of the EN 1990 A2 frequency limit for moving forces on the discrete
+#: track (``moving-force-track``, unless ``dt`` is given): the deck's deflection and low-passed
+#: acceleration of each run within 0.04 % and 0.32 % of runs at 1e-4 s (HSLM-A1, A5, A10 over
+#: 5 x 25 m spans at 150 to 420 km/h, 21 runs; the unfiltered one 0.34 %); 4 times faster
+#: (tests/test_assess_track.py checks two of them)
+FORCE_STEPS = 50
+# the run's warning that its step is coarser than the discrete track's general one (1e-4 s):
+# removed from the envelope where assess chose the step for the channels it reports
+_COARSE_STEP = re.compile(
+    r"AccuracyWarning: dt = \S+ s is coarser than the \S+ s at which the discrete track's "
+    r"channels.*?use dt <= \S+ s(; )?"
+)
 
 
 @dataclass(frozen=True, eq=False)
@@ -374,25 +395,49 @@ def _on_track(scenario) -> bool:
     return applies(scenario)
 
 
-def _refuse_continuous(scenario):
-    """Continuous girders are not assessed: neither their modes nor their f3 are computed."""
+def _refuse_continuous(scenario, model, on_track):
+    """Continuous girders are assessed on the discrete track only: the exact modal solution
+    (``moving-force``) is of simply supported spans."""
     bridge = scenario.bridge
-    if getattr(bridge, "continuous", False) and getattr(bridge, "spans", 1) > 1:
+    if not (getattr(bridge, "continuous", False) and getattr(bridge, "spans", 1) > 1):
+        return
+    if model == "moving-force" or not on_track:
         raise ParameterError(
-            "bridge.continuous = true: assess takes simply supported spans (the exact modal "
-            "solution is of a simply supported span, and the EN 1990 A2 frequency range of "
-            "continuous spans needs their f3, which it does not compute); run the passages "
-            "with sweep and give the frequency limit to "
-            "ttbis_core.deck_acceleration.deck_acceleration_peaks"
+            "bridge.continuous = true: the exact modal solution (model 'moving-force') is "
+            "of simply supported spans; use model 'moving-force-track' on a discrete-track "
+            "case (e.g. --case viaduct-hslm), which has the continuous girders"
         )
 
 
-def _track_swept(scenario, names, speeds, model, tail, map, progress):
+def _force_step(scenario, overrides):
+    """Moving forces on the discrete track: the step ``1 / (FORCE_STEPS f_limit)``, every step
+    stored (the filter's samples), unless the user gives ``dt``; and the note that says so."""
+    if "dt" in overrides:
+        return scenario, f"time step {scenario.dt:.3g} s, the user's", False
+    f_limit = max(deck_acceleration.girder_limit(scenario).values())
+    dt = 1.0 / (FORCE_STEPS * f_limit)
+    changes = {"dt": dt} if "output_every" in overrides else {"dt": dt, "output_every": 1}
+    note = (
+        f"time step {dt:.3g} s, 1/{FORCE_STEPS} of the period of {f_limit:.1f} Hz: each run's "
+        "deflection and low-passed deck acceleration within 0.04 % and 0.32 % of runs at "
+        "1e-4 s (measured on HSLM-A1, A5, A10 over 5 x 25 m spans, 150 to 420 km/h; the "
+        "track's own channels, not reported here, need 1e-4 s)"
+    )
+    return with_overrides(scenario, changes), note, True
+
+
+def _without_coarse_step(text):
+    """A run's warnings without the discrete track's step warning."""
+    return _COARSE_STEP.sub("", str(text)).strip("; ")
+
+
+def _track_swept(scenario, names, speeds, model, tail, map, progress, own_step=False):
     """Every train and speed on the case's discrete track and finite-element girders.
 
     Each run lasts until ``tail`` after the last axle has left the last span (the case's own
     ``after_exit`` if it has one); the deck's accelerations are low-passed at the EN 1990 A2
-    limit in each run (the sweep's ``deck.*`` outputs).
+    limit in each run (the sweep's ``deck.*`` outputs). With ``own_step`` (the step of
+    :func:`_force_step`) the runs' warning of a step coarser than the track's is dropped.
     """
     wanted = "train" if model == "3d" else "load-train"
     if kind_of(scenario.vehicle) != wanted:
@@ -408,8 +453,14 @@ def _track_swept(scenario, names, speeds, model, tail, map, progress):
         grid = {"train": names, **grid}
     scenario = with_overrides(scenario, changes)
     outputs = _FE_DECK + ([_BODIES[model]] if _BODIES[model] else [])
-    table = run_sweep(scenario, grid, map=map, outputs=outputs, progress=progress)
+    with warnings.catch_warnings():  # told once below, of the warnings that are left
+        warnings.filterwarnings("ignore", message=r".* runs gave warnings")
+        table = run_sweep(scenario, grid, map=map, outputs=outputs, progress=progress)
     _refuse_all_failed(table)
+    if own_step and "warnings" in table:
+        table["warnings"] = table["warnings"].map(_without_coarse_step)
+    if "warnings" in table:
+        warn_runs(table)
     out = _runs(table, scenario)
     out[DEFLECTION] = _largest(table, _FE_DEFLECTION)
     out[ACCELERATION] = _largest(table, r"^peak\.deck\.bridge\..+\.acc$")
@@ -602,8 +653,8 @@ def assess(
     v_kmh = speeds_kmh(speeds, line_speed)
     names = train_names(trains) if model != "3d" else []
     scenario = load_case(case, overrides)
-    _refuse_continuous(scenario)
     on_track = _on_track(scenario)
+    _refuse_continuous(scenario, model, on_track)
     if model == "moving-force-track" and not on_track:
         raise ParameterError(
             "model 'moving-force-track' runs the moving forces on a case's discrete track "
@@ -620,12 +671,18 @@ def assess(
     notes, lowpass = [], None
     tail = scenario.after_exit if scenario.after_exit > 0 else 2 / freqs[0]
     if on_track and model != "moving-force":
+        own_step = False
+        if model == "moving-force-track":
+            scenario, step_note, own_step = _force_step(scenario, overrides)
+            notes.append(step_note)
         (f1, f3), f_limit, lowpass = _track_range(scenario)
         freqs, acc_modes = np.array([f1, f3]), 0
-        envelope = _track_swept(scenario, names, v_kmh / 3.6, model, tail, map, progress)
+        envelope = _track_swept(scenario, names, v_kmh / 3.6, model, tail, map, progress, own_step)
         spans = scenario.bridge.spans
+        continuous = scenario.bridge.continuous and spans > 1
+        support = "continuous" if continuous else "simply supported"
         notes.append(
-            f"the case's discrete track and finite-element girders ({spans} simply supported "
+            f"the case's discrete track and finite-element girders ({spans} {support} "
             f"span(s) of {length:g} m), time-integrated; each run lasts until {tail:.3g} s after "
             "the last axle has left the last span; deflection and acceleration the largest "
             "of both girders' mid-spans over every span; the girders' Rayleigh damping has "

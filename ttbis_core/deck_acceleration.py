@@ -24,23 +24,27 @@ The frequencies f1 and f3 of a two-girder bridge of simply supported spans are t
 form of a simply supported beam carrying the track's mass, ``f_j = j^2 pi / (2 L^2)
 sqrt(EI / mu)`` with ``mu`` the girder's plus the rail's plus, with the track, the sleepers'
 and the ballast's per metre, for each girder; a single span (:class:`~ttbis_core.params.Span`)
-uses its own ``EI``, ``mu``. Continuous spans are refused (their f3 needs an eigen-analysis):
-give the limit instead.
+uses its own ``EI``, ``mu``. A girder continuous over equal spans has its frequencies from an
+eigen-analysis of the continuous beam (:func:`continuous_frequencies`: Hermite elements, the
+deflection held at every support), with the same mass: its first is the simply supported
+span's, its next ones lie close above it (2 spans: 1.5622 f1, then 4 f1).
 """
 
 from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from functools import lru_cache
 from numbers import Integral, Real
 from typing import TYPE_CHECKING
 
 import numpy as np
 import pandas as pd
-from scipy import signal
+from scipy import linalg, signal
 
 from .errors import ParameterError
 from .eurocode import frequency_limit
+from .line.elements import uniform_beam
 
 if TYPE_CHECKING:
     from .params import Scenario
@@ -218,31 +222,89 @@ def _girder_mass(scenario: Scenario, girder) -> float:
     return mu
 
 
+#: Hermite elements per span of :func:`continuous_frequencies` (its first 3 frequencies
+#: within 2e-5 of the closed forms of 1 and 2 spans: tests/test_deck_acceleration.py)
+CONTINUOUS_ELEMENTS = 24
+
+
+@lru_cache(maxsize=64)
+def _continuous_eigenvalues(spans: int, count: int) -> tuple[float, ...]:
+    """``omega_j L^2 sqrt(mu / EI)`` of a beam continuous over ``spans`` equal spans."""
+    n = CONTINUOUS_ELEMENTS
+    K, M = uniform_beam(spans * n, float(spans), 1.0, 1.0)
+    free = np.setdiff1d(np.arange(K.shape[0]), 2 * n * np.arange(spans + 1))
+    w2 = linalg.eigh(
+        K[np.ix_(free, free)],
+        M[np.ix_(free, free)],
+        eigvals_only=True,
+        subset_by_index=[0, count - 1],
+    )
+    return tuple(np.sqrt(w2))
+
+
+def continuous_frequencies(
+    spans: int, length: float, EI: float, mu: float, count: int = 3
+) -> np.ndarray:
+    """The lowest natural frequencies of a girder continuous over equal spans (Hz).
+
+    An Euler-Bernoulli beam over ``spans`` spans of ``length``, pinned (deflection held) at
+    both ends and every intermediate support, in :data:`CONTINUOUS_ELEMENTS` Hermite elements
+    per span with consistent mass. One span is the simply supported beam,
+    ``f_j = j^2 pi / (2 L^2) sqrt(EI / mu)``.
+
+    Parameters
+    ----------
+    spans : int
+        Number of equal spans (1 or more).
+    length : float
+        Each span's length (m).
+    EI : float
+        Flexural rigidity (N m^2).
+    mu : float
+        Mass per metre (kg/m).
+    count : int
+        How many frequencies.
+
+    Returns
+    -------
+    numpy.ndarray
+        The ``count`` lowest frequencies, ascending (Hz).
+
+    Raises
+    ------
+    ParameterError
+        For fewer than one span, or a count outside 1 to a quarter of the elements
+        (``spans x CONTINUOUS_ELEMENTS / 4``).
+    """
+    if isinstance(spans, bool) or int(spans) != spans or spans < 1:
+        raise ParameterError(f"spans = {spans!r}: a whole number of at least 1")
+    most = int(spans) * CONTINUOUS_ELEMENTS // 4  # a quarter of the elements: resolved modes
+    if isinstance(count, bool) or int(count) != count or not 1 <= count <= most:
+        raise ParameterError(f"count = {count!r}: a whole number from 1 to {most}")
+    lam = np.array(_continuous_eigenvalues(int(spans), int(count)))
+    return lam / (2.0 * math.pi * length**2) * math.sqrt(EI / mu)
+
+
 def bridge_frequencies(scenario: Scenario) -> dict[str, tuple[float, float]]:
-    """f1 and f3 of each girder (Hz): a simply supported span carrying the track's mass.
+    """f1 and f3 of each girder (Hz), carrying the track's mass.
+
+    Simply supported spans: the closed form of a span, ``f3 = 9 f1``. A girder continuous
+    over several spans: :func:`continuous_frequencies`, the first and the third of the whole
+    girder.
 
     Parameters
     ----------
     scenario : Scenario
-        With a two-girder bridge of simply supported spans, or a single span.
+        With a two-girder bridge, or a single span.
 
     Returns
     -------
     dict of str to (float, float)
         ``{"right": (f1, f3), "left": (f1, f3)}`` for two girders, ``{"": (f1, f3)}`` for a
-        single span; ``f3 = 9 f1``.
-
-    Raises
-    ------
-    ParameterError
-        For continuous spans (give the limit to :func:`filtered_accelerations` instead).
+        single span.
     """
     bridge = scenario.bridge
-    if getattr(bridge, "continuous", False) and getattr(bridge, "spans", 1) > 1:
-        raise ParameterError(
-            "bridge.continuous = true: f3 of continuous spans is not the closed form of a "
-            "simply supported span; give the frequency limit (limit=...) instead"
-        )
+    spans = getattr(bridge, "spans", 1) if getattr(bridge, "continuous", False) else 1
     girders = (
         {"": bridge}
         if not hasattr(bridge, "right")
@@ -251,8 +313,12 @@ def bridge_frequencies(scenario: Scenario) -> dict[str, tuple[float, float]]:
     out = {}
     for side, girder in girders.items():
         mu = girder.mu if side == "" else _girder_mass(scenario, girder)
-        f1 = math.pi / (2.0 * bridge.length**2) * math.sqrt(girder.EI / mu)
-        out[side] = (f1, 9.0 * f1)
+        if spans > 1:
+            f = continuous_frequencies(spans, bridge.length, girder.EI, mu)
+            out[side] = (float(f[0]), float(f[2]))
+        else:
+            f1 = math.pi / (2.0 * bridge.length**2) * math.sqrt(girder.EI / mu)
+            out[side] = (f1, 9.0 * f1)
     return out
 
 

@@ -13,10 +13,15 @@ is taken as 0 (the line's truncation; the track beyond carries no girder).
 The largest static deflection of a probe as a train of axle loads crosses the line
 (:func:`static_peak`) is the maximum over the train's positions, found on a grid and refined
 around its largest local maxima, as :func:`ttbis_core.moving_loads.static_peak` does for a
-bare span.
+bare span. The first search reads the influence line from a table (every
+1/:data:`TABLE_PER_SPACING` of the sleeper spacing, linear between), the refinements read it
+exactly: a train of 50 axles over a line of 500 m costs some 0.01 s per probe instead of 0.2 s,
+and the peak is the exact one wherever the table picks the right local maxima.
 """
 
 from __future__ import annotations
+
+from functools import partial
 
 import numpy as np
 
@@ -28,6 +33,8 @@ __all__ = ["influence_line", "static_peak"]
 GRID_PER_SPACING = 8
 #: local maxima refined by the finer searches
 REFINED = 5
+#: points of the influence line's table per sleeper spacing (the first search's reads)
+TABLE_PER_SPACING = 128
 
 
 def _reciprocal(line, probe: str) -> np.ndarray:
@@ -72,10 +79,21 @@ def influence_line(line, probe: str, x) -> np.ndarray:
     return _read(line, _reciprocal(line, probe), x)
 
 
-def _train_response(line, u, front, positions, loads):
-    """The probe's static deflection with the first axle at each ``front`` (m)."""
+def _train_response(read, front, positions, loads):
+    """The probe's static deflection with the first axle at each ``front`` (m), the influence
+    line read by ``read(x)``."""
     axles = front[:, None] - positions[None, :]
-    return (_read(line, u, axles.ravel()).reshape(axles.shape) * loads).sum(axis=1)
+    return (read(axles.ravel()).reshape(axles.shape) * loads).sum(axis=1)
+
+
+def _table(line, u):
+    """``read(x)``: the influence line linear between exact values every
+    1/:data:`TABLE_PER_SPACING` of the spacing, 0 beyond the rails."""
+    lo, hi = line.x_nodes[0], line.x_nodes[-1]
+    n = int(np.ceil((hi - lo) / line.spec.spacing * TABLE_PER_SPACING)) + 1
+    xs = np.linspace(lo, hi, n)
+    values = _read(line, u, xs)
+    return partial(np.interp, xp=xs, fp=values, left=0.0, right=0.0)
 
 
 def static_peak(line, probe: str, positions, loads) -> float:
@@ -115,11 +133,12 @@ def static_peak(line, probe: str, positions, loads) -> float:
     step = line.spec.spacing / GRID_PER_SPACING
     lo, hi = line.x_nodes[0], line.x_nodes[-1] + positions[-1]
     front = np.arange(lo, hi + step, step)
-    w = np.abs(_train_response(line, u, front, positions, loads))
+    w = np.abs(_train_response(_table(line, u), front, positions, loads))
     inner = np.flatnonzero((w[1:-1] >= w[:-2]) & (w[1:-1] >= w[2:])) + 1
     best = front[inner[np.argsort(-w[inner])[:REFINED]]] if inner.size else front[[w.argmax()]]
+    exact = partial(_read, line, u)
     for half in (step, step / 100):
         fine = (best[:, None] + np.linspace(-half, half, 201)).ravel()
-        values = np.abs(_train_response(line, u, fine, positions, loads))
+        values = np.abs(_train_response(exact, fine, positions, loads))
         best = fine[[values.argmax()]]
-    return float(max(values.max(), w.max()))
+    return float(values.max())
