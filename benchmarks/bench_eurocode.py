@@ -14,7 +14,7 @@ passages) over the ``hslm`` case's span (20 m, f1 = 5 Hz, modes up to max(30 Hz,
   the whole envelope instead);
 * moving forces on the discrete track of the ``viaduct-hslm`` case (5 x 25 m, 100 m of
   approach each side; ``assess --model moving-force-track``): HSLM-A1 and A10 at a sample of
-  speeds, serially, at assess's own step (``assess.FORCE_STEPS`` per period of the frequency
+  speeds, serially, at assess's own step (``assess.DECK_STEPS`` per period of the frequency
   limit) and at the track's 1e-4 s, and the 770-passage envelope estimated on all cores.
 
 Run as ``python benchmarks/bench_eurocode.py [--repeat 5] [--sample 6] [--cars 8] [--full]``.

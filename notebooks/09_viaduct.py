@@ -15,7 +15,17 @@
 
 # %%
 # %matplotlib inline
-from ttbis_core import deck_acceleration, discrete_plot, discrete_study, notebook, widgets
+from ttbis_core import (
+    assess,
+    assess_plot,
+    deck_acceleration,
+    discrete_plot,
+    discrete_study,
+    eurocode_study,
+    figures,
+    notebook,
+    widgets,
+)
 from ttbis_core.cases import load_case, with_overrides
 
 session = notebook.setup()
@@ -62,6 +72,47 @@ deck.drop(columns="filter").round(3)
 # above the 3.5 m/s^2 EN 1990 A2 allows on ballasted track.
 
 # %% [markdown]
+# ## The Eurocode check on the track: simply supported or continuous spans
+#
+# `assess --model moving-force-track` runs HSLM-A1 as moving forces over the whole case
+# `viaduct-hslm` (five spans of 25 m, 100 m of track on embankment each side, the rails on
+# their pads and sleepers) at each speed, at a step of 1/50 of the period of the EN 1990 A2
+# frequency limit (the deck's deflection and low-passed acceleration within 0.04 % and
+# 0.32 % of runs at 1e-4 s, README). Then the same girders continuous over the four
+# intermediate supports, their f1 and f3 from the eigen-analysis of the continuous girder.
+# The paper has no viaduct: what is checked against what is listed in README (a two-span
+# modal reference for the continuous girders).
+
+# %%
+speeds = "200:340:20" if session.test else "150:400:5"
+checks = {
+    support: assess.assess(
+        "viaduct-hslm",
+        "HSLM-A1",
+        speeds,
+        {"bridge.continuous": continuous},
+        model="moving-force-track",
+        progress=False,
+    )
+    for support, continuous in (("simply supported", False), ("continuous", True))
+}
+eurocode_study.assessments_table(checks).round(3)
+
+# %%
+fig = assess_plot.envelopes_plot(checks)
+figures.save_figure(fig, "fig_viaduct_supports_envelope")
+
+# %% [markdown]
+# **Reading** (the full run, 150 to 400 km/h every 5 km/h; the test run takes every 20 km/h
+# from 200 to 340). f1 is the same, 3.42 Hz: the continuous girder's first mode alternates
+# from span to span, each span as if simply supported. So HSLM-A1's deflection peaks at the
+# same speed, 220 km/h, and continuity lowers it by 40 % (12.4 to 7.5 mm), as it lowers the
+# static deflection by 38 % (4.8 to 3.0 mm). The acceleration's peak moves: 3.95 m/s^2 at
+# 230 km/h on simply supported spans, 3.05 m/s^2 at 320 km/h on the continuous girder,
+# whose next four modes lie between 1.11 and 2.10 f1 (at 1.39 f1 HSLM-A1's 18 m coaches
+# resonate at about 310 km/h). f3 is in that cluster, so the frequency limit is 30 Hz.
+
+# %% [markdown]
 # ## Try it: speed
 #
 # The girder's deflection at each span's mid-span during one passage; move the speed across
@@ -88,5 +139,9 @@ panel
 #   (3.62 Hz).
 # * Behind the resonance the vibration of each span builds up car after car and rings on
 #   after the train has left.
+# * The Eurocode check runs on the track itself (`assess --model moving-force-track`), at a
+#   step of the frequency limit rather than the track's own. Made continuous over its
+#   supports, the viaduct keeps its first frequency and resonance speed, but deflects 40 %
+#   less and its largest acceleration moves to the higher speeds of its next modes.
 # * Filtered to EN 1990 A2's frequency range the resonant peaks hardly change (the first mode
 #   carries them); they fail the ballasted-track limit of 3.5 m/s^2 by a wide margin.

@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 
 from ttbis_core import deck_acceleration, load_case, load_trains, moving_loads
-from ttbis_core.assess import ACCELERATION, CAR_BODY, DEFLECTION, FORCE_STEPS, UNFILTERED, assess
+from ttbis_core.assess import ACCELERATION, CAR_BODY, DECK_STEPS, DEFLECTION, UNFILTERED, assess
 from ttbis_core.errors import ParameterError
 from ttbis_core.line import build_line
 from ttbis_core.line.influence import influence_line, static_peak
@@ -150,10 +150,20 @@ def test_the_dynamic_factor_divides_by_the_lines_static_deflection(bare):
     assert "low-passed" in text and "influence lines" in text
 
 
-def test_moving_forces_take_a_step_of_the_frequency_limit_and_agree_with_the_fine_one():
+@pytest.mark.parametrize(
+    "model, columns",
+    [
+        ("moving-force-track", (DEFLECTION, ACCELERATION)),
+        ("interaction", (DEFLECTION, ACCELERATION, CAR_BODY)),
+    ],
+)
+def test_the_load_trains_take_a_step_of_the_frequency_limit_and_agree_with_the_fine_one(
+    model, columns
+):
     # the default track, 2 spans: HSLM-A1 at its resonance (235 km/h) and off it (420 km/h),
-    # at assess's own step against the discrete track's general 1e-4 s; measured -0.04 % /
-    # -0.01 % (deflection) and -0.07 % / -0.22 % (low-passed acceleration)
+    # at assess's own step against the discrete track's general 1e-4 s; measured, moving
+    # forces: -0.04 % / -0.01 % (deflection), -0.07 % / -0.22 % (low-passed acceleration);
+    # interaction: 0.00 % / -0.01 %, +0.03 % / -0.15 %, car body -0.09 % / +0.01 %
     spans = {"bridge.spans": 2, "track.approach": 20.0}
     own, fine = (
         assess(
@@ -161,30 +171,34 @@ def test_moving_forces_take_a_step_of_the_frequency_limit_and_agree_with_the_fin
             "HSLM-A1",
             "235,420",
             {**spans, **extra},
-            model="moving-force-track",
+            model=model,
             map=1,
             progress=False,
         )
         for extra in ({}, {"dt": 1e-4, "output_every": 10})
     )
     f_limit = own.info["frequency_limit"]
-    assert any(f"1/{FORCE_STEPS} of the period of {f_limit:.1f} Hz" in n for n in own.info["notes"])
+    assert any(f"1/{DECK_STEPS} of the period of {f_limit:.1f} Hz" in n for n in own.info["notes"])
     assert any("the user's" in n for n in fine.info["notes"])
-    for column, tolerance in ((DEFLECTION, 0.001), (ACCELERATION, 0.005)):
+    for column in columns:
+        tolerance = 0.001 if column == DEFLECTION else 0.005
         assert own.envelope[column].to_numpy() == pytest.approx(
             fine.envelope[column].to_numpy(), rel=tolerance
         )
-    assert (own.envelope["warnings"] == "").all()  # the coarse step is assess's own
+    assert not own.envelope["warnings"].str.contains("coarser than").any()  # assess's own step
+
+
+def test_a_coarse_step_of_the_users_is_warned_of():
     coarse = assess(
         "viaduct-hslm",
         "HSLM-A1",
         "420",
-        {**spans, "dt": 1e-3, "output_every": 1},
+        {"bridge.spans": 2, "track.approach": 20.0, "dt": 1e-3, "output_every": 1},
         model="moving-force-track",
         map=1,
         progress=False,
     )
-    assert "coarser than" in coarse.envelope["warnings"].iloc[0]  # the user's is warned of
+    assert "coarser than" in coarse.envelope["warnings"].iloc[0]
 
 
 def test_the_interaction_model_runs_on_the_discrete_track(bare):
@@ -247,7 +261,7 @@ def test_continuous_girders_on_a_bare_track_are_the_two_span_modal_reference():
     assert a.info["frequency_limit"] == 30.0  # f3 of the continuous girder: 14.5 Hz
     scenario = load_case("viaduct-hslm", overrides)
     train = load_trains.get("HSLM-A1", span=25.0)
-    fs = FORCE_STEPS * a.info["frequency_limit"]
+    fs = DECK_STEPS * a.info["frequency_limit"]
     for _, row in a.envelope.iterrows():
         deflection, acceleration = _two_span_reference(
             scenario, train, row["speed"], a.info["damping"], a.info["frequency_limit"], fs

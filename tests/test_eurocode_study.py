@@ -2,11 +2,12 @@
 
 import math
 
+import matplotlib.pyplot as plt
 import pytest
 
 import ttbis_core as tt
+from ttbis_core import assess_plot, modes
 from ttbis_core import eurocode_study as study
-from ttbis_core import modes
 
 
 def test_span_overrides_give_the_frequency_asked():
@@ -44,3 +45,23 @@ def test_axle_loads_of_the_3d_cars_are_their_weight_at_their_axles():
     expected = [0.0, 2.5, 17.5, 20.0, pitch, pitch + 2.5, pitch + 17.5, pitch + 20.0]
     assert train.positions.tolist() == pytest.approx(expected, abs=1e-12)
     assert train.loads == pytest.approx(train.loads[0])  # a symmetric car: equal axles
+
+
+def test_assessments_side_by_side_are_their_envelopes_peaks():
+    stiff, soft = (
+        study.check_span(20.0, n0, line_speed=300.0, trains="HSLM-A1,HSLM-A2") for n0 in (5.0, 4.0)
+    )
+    table = study.assessments_table({"5 Hz": stiff, "4 Hz": soft})
+    for name, a in (("5 Hz", stiff), ("4 Hz", soft)):
+        env, row = a.envelope, table.loc[name]
+        top = env.loc[env["peak.bridge.mid"].idxmax()]
+        assert row["f1 (Hz)"] == pytest.approx(a.info["f1"], rel=1e-12)
+        assert row["deflection (mm)"] == pytest.approx(1e3 * top["peak.bridge.mid"], rel=1e-12)
+        static = a.static[top["train"]]
+        assert row["dynamic factor"] == pytest.approx(top["peak.bridge.mid"] / static, rel=1e-12)
+        assert row["deck acceleration (m/s^2)"] == env["peak.bridge.mid.acc"].max()
+        assert row["at (train, km/h)"] == f"{top['train']}, {top['speed_kmh']:.0f}"
+    assert table.loc["4 Hz", "f1 (Hz)"] == pytest.approx(4.0, rel=1e-6)
+    fig = assess_plot.envelopes_plot({"5 Hz": stiff, "4 Hz": soft})
+    assert [len(ax.get_lines()) for ax in fig.axes] == [4 + 1, 4 + 1]  # 2 trains x 2, a limit
+    plt.close(fig)

@@ -29,10 +29,10 @@ Three models (``model``):
 Continuous girders are assessed on the discrete track (``moving-force-track``, ``interaction``,
 ``3d``), with f1 and f3 from the eigen-analysis of the continuous girder
 (:func:`ttbis_core.deck_acceleration.continuous_frequencies`); the exact modal solution
-(``moving-force``) refuses them (its modes are a simply supported span's). Moving forces on
-the discrete track take a step of :data:`FORCE_STEPS` per period of the frequency limit
-(unless ``dt`` is given): the deck's channels converge there, 4 times faster than the track's
-own step.
+(``moving-force``) refuses them (its modes are a simply supported span's). The load trains
+on the discrete track (moving forces, interaction) take a step of :data:`DECK_STEPS` per
+period of the frequency limit unless ``dt`` is given: the deck's and car bodies' channels
+converge there, 2 to 4 times faster than at the track's own step.
 
 Damping: EN 1991-2 Table 6.6 for the span and ``material``, plus the additional damping of
 Eq. (6.13) for moving forces below 30 m, unless the user gives ``bridge.damping``. Frequency
@@ -82,12 +82,21 @@ _FE_DECK = ["bridge.*.mid", "bridge.*.span*.mid", "bridge.*.mid.acc", "deck.*"]
 _FE_DEFLECTION = r"^peak\.bridge\.\w+\.(span\d+\.)?mid$"
 #: the finite-element deck's largest acceleration before the EN 1990 A2 low-pass
 UNFILTERED = "peak.bridge.mid.acc.unfiltered"
-#: time steps per period of the EN 1990 A2 frequency limit for moving forces on the discrete
-#: track (``moving-force-track``, unless ``dt`` is given): the deck's deflection and low-passed
-#: acceleration of each run within 0.04 % and 0.32 % of runs at 1e-4 s (HSLM-A1, A5, A10 over
-#: 5 x 25 m spans at 150 to 420 km/h, 21 runs; the unfiltered one 0.34 %); 4 times faster
-#: (tests/test_assess_track.py checks two of them)
-FORCE_STEPS = 50
+#: time steps per period of the EN 1990 A2 frequency limit for the load trains on the discrete
+#: track (``moving-force-track`` and ``interaction``, unless ``dt`` is given), measured against
+#: the same runs at 1e-4 s. Moving forces (HSLM-A1, A5, A10 over 5 x 25 m spans at 150 to
+#: 420 km/h, 21 runs): deflection within 0.04 %, low-passed deck acceleration 0.32 %
+#: (unfiltered 0.34 %), 3.9 times faster. Interaction (HSLM-A1, A10 at 235 to 420 km/h, 8
+#: runs): deflection 0.02 %, deck acceleration 0.13 %, car body 0.14 %, 2.1 times faster.
+#: tests/test_assess_track.py checks two runs of each.
+DECK_STEPS = 50
+# what the step of DECK_STEPS was measured to give, by model
+_MEASURED = {
+    "moving-force-track": "each run's deflection and low-passed deck acceleration within "
+    "0.04 % and 0.32 % (HSLM-A1, A5, A10 at 150 to 420 km/h)",
+    "interaction": "each run's deflection, low-passed deck acceleration and car-body "
+    "acceleration within 0.02 %, 0.13 % and 0.14 % (HSLM-A1, A10 at 235 to 420 km/h)",
+}
 # the run's warning that its step is coarser than the discrete track's general one (1e-4 s):
 # removed from the envelope where assess chose the step for the channels it reports
 _COARSE_STEP = re.compile(
@@ -409,19 +418,19 @@ def _refuse_continuous(scenario, model, on_track):
         )
 
 
-def _force_step(scenario, overrides):
-    """Moving forces on the discrete track: the step ``1 / (FORCE_STEPS f_limit)``, every step
-    stored (the filter's samples), unless the user gives ``dt``; and the note that says so."""
+def _deck_step(scenario, overrides, model):
+    """The load trains on the discrete track: the step ``1 / (DECK_STEPS f_limit)``, every
+    step stored (the filter's samples), unless the user gives ``dt``; and the note."""
     if "dt" in overrides:
         return scenario, f"time step {scenario.dt:.3g} s, the user's", False
     f_limit = max(deck_acceleration.girder_limit(scenario).values())
-    dt = 1.0 / (FORCE_STEPS * f_limit)
+    dt = 1.0 / (DECK_STEPS * f_limit)
     changes = {"dt": dt} if "output_every" in overrides else {"dt": dt, "output_every": 1}
+    measured = _MEASURED[model]
     note = (
-        f"time step {dt:.3g} s, 1/{FORCE_STEPS} of the period of {f_limit:.1f} Hz: each run's "
-        "deflection and low-passed deck acceleration within 0.04 % and 0.32 % of runs at "
-        "1e-4 s (measured on HSLM-A1, A5, A10 over 5 x 25 m spans, 150 to 420 km/h; the "
-        "track's own channels, not reported here, need 1e-4 s)"
+        f"time step {dt:.3g} s, 1/{DECK_STEPS} of the period of {f_limit:.1f} Hz: {measured} of "
+        "the same runs at 1e-4 s (measured over 5 x 25 m spans; the track's own channels, "
+        "not reported here, need 1e-4 s)"
     )
     return with_overrides(scenario, changes), note, True
 
@@ -437,7 +446,7 @@ def _track_swept(scenario, names, speeds, model, tail, map, progress, own_step=F
     Each run lasts until ``tail`` after the last axle has left the last span (the case's own
     ``after_exit`` if it has one); the deck's accelerations are low-passed at the EN 1990 A2
     limit in each run (the sweep's ``deck.*`` outputs). With ``own_step`` (the step of
-    :func:`_force_step`) the runs' warning of a step coarser than the track's is dropped.
+    :func:`_deck_step`) the runs' warning of a step coarser than the track's is dropped.
     """
     wanted = "train" if model == "3d" else "load-train"
     if kind_of(scenario.vehicle) != wanted:
@@ -672,8 +681,8 @@ def assess(
     tail = scenario.after_exit if scenario.after_exit > 0 else 2 / freqs[0]
     if on_track and model != "moving-force":
         own_step = False
-        if model == "moving-force-track":
-            scenario, step_note, own_step = _force_step(scenario, overrides)
+        if model in _MEASURED:
+            scenario, step_note, own_step = _deck_step(scenario, overrides, model)
             notes.append(step_note)
         (f1, f3), f_limit, lowpass = _track_range(scenario)
         freqs, acc_modes = np.array([f1, f3]), 0

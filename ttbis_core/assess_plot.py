@@ -6,6 +6,7 @@ deflection L / 600 of EN 1990 A2.4.4.2.3, informative), the governing point mark
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from typing import TYPE_CHECKING
 
 import matplotlib.pyplot as plt
@@ -29,6 +30,24 @@ def _limit(assessment, prefix):
     return None
 
 
+def _draw_limit(ax, assessment, check, label):
+    """The panel's limit line (if the assessment has the check), its label and grid."""
+    limit = _limit(assessment, check)
+    if limit is not None:
+        value, clause = limit
+        # the checks give deflections in mm and accelerations in m/s^2, as the panels
+        ax.axhline(value, color="k", ls="--", lw=1.2)
+        ax.annotate(
+            f"limit {value:.3g} ({clause})",
+            (0.01, value),
+            xycoords=("axes fraction", "data"),
+            va="bottom",
+            fontsize=8,
+        )
+    ax.set_ylabel(label)
+    ax.grid(alpha=0.3)
+
+
 def envelope_plot(assessment: Assessment, width: float = 9.0) -> Figure:
     """Draw the envelopes of an assessment.
 
@@ -49,22 +68,9 @@ def envelope_plot(assessment: Assessment, width: float = 9.0) -> Figure:
     for ax, (column, scale, label, check) in zip(axes, _PANELS, strict=True):
         for train, rows in env.groupby("train", sort=False):
             ax.plot(rows["speed_kmh"], scale * rows[column], lw=1.0, label=train)
-        limit = _limit(assessment, check)
-        if limit is not None:
-            value, clause = limit
-            # the checks give deflections in mm and accelerations in m/s^2, as the panels
-            ax.axhline(value, color="k", ls="--", lw=1.2)
-            ax.annotate(
-                f"limit {value:.3g} ({clause})",
-                (0.01, value),
-                xycoords=("axes fraction", "data"),
-                va="bottom",
-                fontsize=8,
-            )
+        _draw_limit(ax, assessment, check, label)
         top = env[column].idxmax()
         ax.plot(env.at[top, "speed_kmh"], scale * env.at[top, column], "ko", ms=5)
-        ax.set_ylabel(label)
-        ax.grid(alpha=0.3)
     axes[-1].set_xlabel("speed (km/h)")
     axes[0].legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0))
     info = assessment.info
@@ -72,4 +78,34 @@ def envelope_plot(assessment: Assessment, width: float = 9.0) -> Figure:
         f"{info['case']}, {info['model']}: L = {info['span']:g} m, f1 = {info['f1']:.2f} Hz, "
         f"damping {100 * info['damping']:.2f} %"
     )
+    return fig
+
+
+def envelopes_plot(assessments: Mapping[str, Assessment], width: float = 9.0) -> Figure:
+    """Draw several assessments' envelopes together (the same trains over other supports).
+
+    Parameters
+    ----------
+    assessments : mapping of str to Assessment
+        Label to assessment (:func:`ttbis_core.assess.assess`); the limits drawn are the
+        first one's.
+    width : float, optional
+        Figure width (inches).
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        Two panels sharing the speed axis, one line per train and assessment.
+    """
+    fig, axes = plt.subplots(2, 1, figsize=(width, 0.75 * width), sharex=True)
+    for name, assessment in assessments.items():
+        for train, rows in assessment.envelope.groupby("train", sort=False):
+            for ax, (column, scale, _, _) in zip(axes, _PANELS, strict=True):
+                ax.plot(rows["speed_kmh"], scale * rows[column], lw=1.0, label=f"{train}, {name}")
+    first = next(iter(assessments.values()))
+    for ax, (_, _, label, check) in zip(axes, _PANELS, strict=True):
+        _draw_limit(ax, first, check, label)
+    axes[-1].set_xlabel("speed (km/h)")
+    axes[0].legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0))
+    axes[0].set_title(f"{first.info['case']}, {first.info['model']}: L = {first.info['span']:g} m")
     return fig

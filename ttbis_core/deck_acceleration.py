@@ -52,6 +52,7 @@ if TYPE_CHECKING:
 __all__ = [
     "LowPass",
     "bridge_frequencies",
+    "continuous_frequencies",
     "deck_acceleration_peaks",
     "design",
     "filtered_accelerations",

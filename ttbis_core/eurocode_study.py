@@ -10,26 +10,29 @@
   code's additional damping, moving forces with the damping of the suspension dashpots
   (``Delta zeta = c n / (4 omega_1 m_1)``), and the simplified interaction model;
 * :func:`cars_table`: the project's 3-D cars on the same span against moving forces of
-  their own static axle loads (exact).
+  their own static axle loads (exact);
+* :func:`assessments_table`: several assessments side by side (notebook 09: a viaduct's
+  spans simply supported or continuous).
 """
 
 from __future__ import annotations
 
 import math
 import warnings
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 
 import numpy as np
 import pandas as pd
 
 from . import eurocode, load_trains, moving_loads
-from .assess import DEFLECTION, Assessment, assess
+from .assess import ACCELERATION, DEFLECTION, Assessment, assess
 from .cases import load_case, with_overrides
 from .errors import ContactLossWarning
 from .model import assemble
 from .simulate import simulate
 
 __all__ = [
+    "assessments_table",
     "axle_loads",
     "cars_table",
     "check_span",
@@ -293,3 +296,36 @@ def cars_table(speeds: Sequence[float], cars: int = 8) -> pd.DataFrame:
     table["deflection ratio"] = table.iloc[:, 1] / table.iloc[:, 2]
     table["acceleration ratio"] = table.iloc[:, 3] / table.iloc[:, 4]
     return table
+
+
+def assessments_table(assessments: Mapping[str, Assessment]) -> pd.DataFrame:
+    """Several assessments side by side: frequencies, peaks, their speeds, dynamic factor.
+
+    Parameters
+    ----------
+    assessments : mapping of str to Assessment
+        Label to assessment (:func:`ttbis_core.assess.assess`).
+
+    Returns
+    -------
+    pandas.DataFrame
+        One row per label: ``f1 (Hz)``, ``frequency limit (Hz)``, the largest static and
+        dynamic deflections (mm), the dynamic factor (their ratio, the same train), the
+        largest deck acceleration (m/s^2), and the train and speed (km/h) of each peak.
+    """
+    rows = {}
+    for name, a in assessments.items():
+        env = a.envelope
+        top_d, top_a = env.loc[env[DEFLECTION].idxmax()], env.loc[env[ACCELERATION].idxmax()]
+        static = a.static.get(top_d["train"], np.nan)
+        rows[name] = {
+            "f1 (Hz)": a.info["f1"],
+            "frequency limit (Hz)": a.info["frequency_limit"],
+            "static deflection (mm)": 1e3 * static,
+            "deflection (mm)": 1e3 * top_d[DEFLECTION],
+            "dynamic factor": top_d[DEFLECTION] / static,
+            "at (train, km/h)": f"{top_d['train']}, {top_d['speed_kmh']:.0f}",
+            "deck acceleration (m/s^2)": top_a[ACCELERATION],
+            "acceleration at (train, km/h)": f"{top_a['train']}, {top_a['speed_kmh']:.0f}",
+        }
+    return pd.DataFrame.from_dict(rows, orient="index")
