@@ -7,17 +7,28 @@ track made stiff and massless, with the rails hinged at the abutments, no approa
 run started at rest (the modal solution's bridge is at rest when the first axle enters).
 """
 
+import warnings
+
 import numpy as np
 import pytest
 
 from ttbis_core import deck_acceleration, load_case, load_trains, moving_loads
-from ttbis_core.assess import ACCELERATION, CAR_BODY, DECK_STEPS, DEFLECTION, UNFILTERED, assess
+from ttbis_core.assess import (
+    ACCELERATION,
+    CAR_BODY,
+    DECK_STEPS,
+    DEFLECTION,
+    UNFILTERED,
+    _without_coarse_step,
+    assess,
+)
 from ttbis_core.errors import ParameterError
 from ttbis_core.line import build_line
 from ttbis_core.line.influence import influence_line, static_peak
 from ttbis_core.params import Span
 from ttbis_core.reference_continuous import two_span_response
 from ttbis_core.registry import model_part
+from ttbis_core.simulate import _check_discrete_accuracy
 
 #: the discrete track made stiff and massless over one bare span: the modal solution's beam
 BARE = {
@@ -165,17 +176,22 @@ def test_the_load_trains_take_a_step_of_the_frequency_limit_and_agree_with_the_f
     # forces: -0.04 % / -0.01 % (deflection), -0.07 % / -0.22 % (low-passed acceleration);
     # interaction: 0.00 % / -0.01 %, +0.03 % / -0.15 %, car body -0.09 % / +0.01 %
     spans = {"bridge.spans": 2, "track.approach": 20.0}
-    own, fine = (
-        assess(
-            "viaduct-hslm",
-            "HSLM-A1",
-            "235,420",
-            {**spans, **extra},
-            model=model,
-            map=1,
-            progress=False,
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        own = assess(
+            "viaduct-hslm", "HSLM-A1", "235,420", spans, model=model, map=1, progress=False
         )
-        for extra in ({}, {"dt": 1e-4, "output_every": 10})
+    told = [str(w.message) for w in caught if "runs gave warnings" in str(w.message)]
+    left = int((own.envelope["warnings"] != "").sum())
+    assert told == ([f"{left} of 2 runs gave warnings (see the warnings column)"] if left else [])
+    fine = assess(
+        "viaduct-hslm",
+        "HSLM-A1",
+        "235,420",
+        {**spans, "dt": 1e-4, "output_every": 10},
+        model=model,
+        map=1,
+        progress=False,
     )
     f_limit = own.info["frequency_limit"]
     assert any(f"1/{DECK_STEPS} of the period of {f_limit:.1f} Hz" in n for n in own.info["notes"])
@@ -186,6 +202,24 @@ def test_the_load_trains_take_a_step_of_the_frequency_limit_and_agree_with_the_f
             fine.envelope[column].to_numpy(), rel=tolerance
         )
     assert not own.envelope["warnings"].str.contains("coarser than").any()  # assess's own step
+
+
+def test_only_the_step_warning_is_dropped_from_a_runs_warnings():
+    # the warning as simulate words it and the sweep records it (category: message, joined)
+    scenario = load_case("viaduct-hslm", {"dt": 6e-4})
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        _check_discrete_accuracy(scenario)
+    (step,) = [f"{w.category.__name__}: {' '.join(str(w.message).split())}" for w in caught]
+    assert step.startswith("AccuracyWarning: dt = 0.0006 s is coarser than")
+    for text, left in (
+        (step, ""),
+        (f"UserWarning: a; {step}", "UserWarning: a"),
+        (f"{step}; UserWarning: b", "UserWarning: b"),
+        (f"UserWarning: a; {step}; UserWarning: b", "UserWarning: a; UserWarning: b"),
+        (float("nan"), ""),
+    ):
+        assert _without_coarse_step(text) == left
 
 
 def test_a_coarse_step_of_the_users_is_warned_of():
@@ -217,7 +251,8 @@ def _two_span_reference(scenario, train, speed, zeta, f_limit, fs):
     """The largest mid-span deflection and low-passed acceleration of both girders, each
     continuous over two spans under half of every axle, by the modal reference."""
     L, deflection, acceleration = scenario.bridge.length, 0.0, 0.0
-    times = np.arange(0.0, (2 * L + train.positions[-1]) / speed + 0.55, 1.0 / fs)
+    tail = 2.0 / (np.pi / (2 * L**2) * np.sqrt(scenario.bridge.right.EI / scenario.bridge.right.mu))
+    times = np.arange(0.0, (2 * L + train.positions[-1]) / speed + tail, 1.0 / fs)
     for side in ("right", "left"):
         g = getattr(scenario.bridge, side)
         # the line's Rayleigh damping: zeta at f1 and at max(30 Hz, 1.5 f1, 9 f1)

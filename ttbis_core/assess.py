@@ -420,24 +420,25 @@ def _refuse_continuous(scenario, model, on_track):
 
 def _deck_step(scenario, overrides, model):
     """The load trains on the discrete track: the step ``1 / (DECK_STEPS f_limit)``, every
-    step stored (the filter's samples), unless the user gives ``dt``; and the note."""
+    step stored (the filter's samples, as measured), unless the user gives ``dt``; the note."""
     if "dt" in overrides:
         return scenario, f"time step {scenario.dt:.3g} s, the user's", False
     f_limit = max(deck_acceleration.girder_limit(scenario).values())
     dt = 1.0 / (DECK_STEPS * f_limit)
-    changes = {"dt": dt} if "output_every" in overrides else {"dt": dt, "output_every": 1}
-    measured = _MEASURED[model]
     note = (
-        f"time step {dt:.3g} s, 1/{DECK_STEPS} of the period of {f_limit:.1f} Hz: {measured} of "
-        "the same runs at 1e-4 s (measured over 5 x 25 m spans; the track's own channels, "
-        "not reported here, need 1e-4 s)"
+        f"time step {dt:.3g} s, 1/{DECK_STEPS} of the period of {f_limit:.1f} Hz (instead of "
+        f"the case's {scenario.dt:.3g} s), every step stored: {_MEASURED[model]} of the same "
+        "runs at 1e-4 s (measured over 5 x 25 m spans; the track's own channels, not "
+        "reported here, need 1e-4 s)"
     )
-    return with_overrides(scenario, changes), note, True
+    if overrides.get("output_every", 1) != 1:
+        note += f"; output_every = {overrides['output_every']} replaced by 1 (the filter's samples)"
+    return with_overrides(scenario, {"dt": dt, "output_every": 1}), note, True
 
 
 def _without_coarse_step(text):
-    """A run's warnings without the discrete track's step warning."""
-    return _COARSE_STEP.sub("", str(text)).strip("; ")
+    """A run's warnings without the discrete track's step warning ("" for none or NaN)."""
+    return _COARSE_STEP.sub("", text).strip("; ") if isinstance(text, str) else ""
 
 
 def _track_swept(scenario, names, speeds, model, tail, map, progress, own_step=False):

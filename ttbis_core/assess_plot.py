@@ -11,6 +11,8 @@ from typing import TYPE_CHECKING
 
 import matplotlib.pyplot as plt
 
+from .errors import ParameterError
+
 if TYPE_CHECKING:
     from matplotlib.figure import Figure
 
@@ -96,7 +98,14 @@ def envelopes_plot(assessments: Mapping[str, Assessment], width: float = 9.0) ->
     -------
     matplotlib.figure.Figure
         Two panels sharing the speed axis, one line per train and assessment.
+
+    Raises
+    ------
+    ParameterError
+        For no assessment.
     """
+    if not assessments:
+        raise ParameterError("envelopes_plot needs at least one assessment")
     fig, axes = plt.subplots(2, 1, figsize=(width, 0.75 * width), sharex=True)
     for name, assessment in assessments.items():
         for train, rows in assessment.envelope.groupby("train", sort=False):

@@ -27,7 +27,10 @@ and the ballast's per metre, for each girder; a single span (:class:`~ttbis_core
 uses its own ``EI``, ``mu``. A girder continuous over equal spans has its frequencies from an
 eigen-analysis of the continuous beam (:func:`continuous_frequencies`: Hermite elements, the
 deflection held at every support), with the same mass: its first is the simply supported
-span's, its next ones lie close above it (2 spans: 1.5622 f1, then 4 f1).
+span's, its first N (N spans) cluster below the clamped span's 2.267 f1 (2 spans: f1 and
+1.5622 f1, then 4 f1), so f3 is the third of that cluster for 3 spans or more. f3 read as the
+third frequency of the whole girder is our reading of EN 1990 A2.4.4.2.1 for continuous
+decks (the code's text was not seen); the 30 Hz then governs for spans like the viaduct's.
 """
 
 from __future__ import annotations

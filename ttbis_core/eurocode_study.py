@@ -309,9 +309,11 @@ def assessments_table(assessments: Mapping[str, Assessment]) -> pd.DataFrame:
     Returns
     -------
     pandas.DataFrame
-        One row per label: ``f1 (Hz)``, ``frequency limit (Hz)``, the largest static and
-        dynamic deflections (mm), the dynamic factor (their ratio, the same train), the
-        largest deck acceleration (m/s^2), and the train and speed (km/h) of each peak.
+        One row per label: ``f1 (Hz)``, ``frequency limit (Hz)``, the largest dynamic
+        deflection (mm), the static deflection of the train that gives it (mm) and their
+        ratio (``dynamic factor``: of that train, which need not be the largest ratio over
+        the trains), the largest deck acceleration (m/s^2), and the train and speed (km/h)
+        of each peak.
     """
     rows = {}
     for name, a in assessments.items():

@@ -114,8 +114,9 @@ def static_peak(line, probe: str, positions, loads) -> float:
     -------
     float
         The maximum over the train's positions from its first axle at the start of the
-        rails to its last at their end: on a grid of an eighth of the sleeper spacing, then
-        around its five largest local maxima on grids 100 and 10 000 times finer.
+        rails to its last at their end: on a grid of an eighth of the sleeper spacing (the
+        table's reads), then around its five largest local maxima on a grid 100 times finer
+        and around the best of them 10 000 times finer (exact reads).
 
     Raises
     ------
