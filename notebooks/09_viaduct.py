@@ -78,7 +78,7 @@ deck.drop(columns="filter").round(3)
 # `viaduct-hslm` (five spans of 25 m, 100 m of track on embankment each side, the rails on
 # their pads and sleepers) at each speed, at a step of 1/50 of the period of the EN 1990 A2
 # frequency limit (the deck's deflection and low-passed acceleration within 0.04 % and
-# 0.32 % of runs at 1e-4 s, README). Then the same girders continuous over the four
+# 0.36 % of runs at 1e-4 s, README). Then the same girders continuous over the four
 # intermediate supports, their f1 and f3 from the eigen-analysis of the continuous girder.
 # The paper has no viaduct: what is checked against what is listed in README (a two-span
 # modal reference for the continuous girders).

@@ -172,9 +172,9 @@ def test_the_load_trains_take_a_step_of_the_frequency_limit_and_agree_with_the_f
     model, columns
 ):
     # the default track, 2 spans: HSLM-A1 at its resonance (235 km/h) and off it (420 km/h),
-    # at assess's own step against the discrete track's general 1e-4 s; measured, moving
-    # forces: -0.04 % / -0.01 % (deflection), -0.07 % / -0.22 % (low-passed acceleration);
-    # interaction: 0.00 % / -0.01 %, +0.03 % / -0.15 %, car body -0.09 % / +0.01 %
+    # at assess's own step against the discrete track's general 1e-4 s, every step stored;
+    # measured, moving forces: -0.04 % / -0.01 % (deflection), -0.07 % / -0.27 % (low-passed
+    # acceleration); interaction: 0.00 % / -0.01 %, +0.03 % / -0.16 %, car body -0.09 % / +0.01 %
     spans = {"bridge.spans": 2, "track.approach": 20.0}
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
@@ -188,7 +188,7 @@ def test_the_load_trains_take_a_step_of_the_frequency_limit_and_agree_with_the_f
         "viaduct-hslm",
         "HSLM-A1",
         "235,420",
-        {**spans, "dt": 1e-4, "output_every": 10},
+        {**spans, "dt": 1e-4, "output_every": 1},
         model=model,
         map=1,
         progress=False,

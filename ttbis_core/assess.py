@@ -32,7 +32,7 @@ Continuous girders are assessed on the discrete track (``moving-force-track``, `
 (``moving-force``) refuses them (its modes are a simply supported span's). The load trains
 on the discrete track (moving forces, interaction) take a step of :data:`DECK_STEPS` per
 period of the frequency limit unless ``dt`` is given: the deck's and car bodies' channels
-converge there, 2 to 4 times faster than at the track's own step.
+converge there, about 4 times faster than at the track's own step.
 
 Damping: EN 1991-2 Table 6.6 for the span and ``material``, plus the additional damping of
 Eq. (6.13) for moving forces below 30 m, unless the user gives ``bridge.damping``. Frequency
@@ -84,18 +84,18 @@ _FE_DEFLECTION = r"^peak\.bridge\.\w+\.(span\d+\.)?mid$"
 UNFILTERED = "peak.bridge.mid.acc.unfiltered"
 #: time steps per period of the EN 1990 A2 frequency limit for the load trains on the discrete
 #: track (``moving-force-track`` and ``interaction``, unless ``dt`` is given), measured against
-#: the same runs at 1e-4 s. Moving forces (HSLM-A1, A5, A10 over 5 x 25 m spans at 150 to
-#: 420 km/h, 21 runs): deflection within 0.04 %, low-passed deck acceleration 0.32 %
-#: (unfiltered 0.34 %), 3.9 times faster. Interaction (HSLM-A1, A10 at 235 to 420 km/h, 8
-#: runs): deflection 0.02 %, deck acceleration 0.13 %, car body 0.14 %, 2.1 times faster.
-#: tests/test_assess_track.py checks two runs of each.
+#: the same runs at 1e-4 s, every step stored. Moving forces (HSLM-A1, A5, A10 over 5 x 25 m
+#: spans at 150 to 420 km/h, 21 runs): deflection within 0.04 %, low-passed deck acceleration
+#: 0.36 % (unfiltered 0.34 %), 4.0 times faster. Interaction (HSLM-A1, A10 at 235 to 420 km/h,
+#: 8 runs): deflection 0.02 %, deck acceleration 0.17 %, car body 0.14 %, 3.7 times faster.
+#: tests/test_assess_track.py checks two runs of each. Not the 3-D cars: see README.
 DECK_STEPS = 50
 # what the step of DECK_STEPS was measured to give, by model
 _MEASURED = {
     "moving-force-track": "each run's deflection and low-passed deck acceleration within "
-    "0.04 % and 0.32 % (HSLM-A1, A5, A10 at 150 to 420 km/h)",
+    "0.04 % and 0.36 % (HSLM-A1, A5, A10 at 150 to 420 km/h)",
     "interaction": "each run's deflection, low-passed deck acceleration and car-body "
-    "acceleration within 0.02 %, 0.13 % and 0.14 % (HSLM-A1, A10 at 235 to 420 km/h)",
+    "acceleration within 0.02 %, 0.17 % and 0.14 % (HSLM-A1, A10 at 235 to 420 km/h)",
 }
 # the run's warning that its step is coarser than the discrete track's general one (1e-4 s):
 # removed from the envelope where assess chose the step for the channels it reports
